@@ -177,21 +177,28 @@ class FiveMassCase(ExudynCase):
         Train speed (unused by this model), a_q, wind side, solver settings, g.
     symbolic : bool
         Symbolic (fast) or Python bump-stop user functions.
+    wheelset_bodies : bool
+        Wheelsets as bodies held by joints (the check path of ``five_mass.build``) instead of track frames.
     """
 
     has_static_path = True
     DEFAULT_TIME_STEP_S = 0.02
     """Converged to 5e-5 in dQ/Q0 against 5 ms with 1000x tighter Newton tolerances (tests)."""
 
-    def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True):
+    def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False):
         super().__init__(settings, self.DEFAULT_TIME_STEP_S)
         mech = vehicle.mechanics
-        self.handles = five_mass.build(self.mbs, mech, gravity=self.gravity, symbolic=symbolic)
+        self.handles = five_mass.build(self.mbs, mech, gravity=self.gravity, symbolic=symbolic,
+                                       wheelset_bodies=wheelset_bodies)
         self.running_gear_positions_m = tuple(float(x) for x in self.handles.bogie_x)
-        self.sensors = [self.mbs.AddSensor(SensorObject(objectNumber=j, outputVariableType=o, storeInternal=True,
-                                                        writeToFile=False))
-                        for j in self.handles.wheelset_joints
-                        for o in (exu.OutputVariableType.ForceLocal, exu.OutputVariableType.TorqueLocal)]
+        h = self.handles
+        if wheelset_bodies:   # the joint reactions
+            items, outputs = h.wheelset_joints, (exu.OutputVariableType.ForceLocal, exu.OutputVariableType.TorqueLocal)
+        else:                 # the primary elements' force, torque, rotation and displacement (five_mass.rail_wrench)
+            items, outputs = h.springs["primary"], five_mass.PRIMARY_OUTPUTS
+        self.sensors = [[self.mbs.AddSensor(SensorObject(objectNumber=item, outputVariableType=o, storeInternal=True,
+                                                         writeToFile=False)) for o in outputs]
+                        for item in items]
         self.mbs.Assemble()
         self.static_settings = self._static_settings()
         self.static_wheel_loads = windward_lee(self._solve_static(), self.sign)  # Q0: no wind, a_q = 0
@@ -252,16 +259,17 @@ class FiveMassCase(ExudynCase):
             raise SimulationError("the initial static solution is not plausible (a body rotated by more than "
                                   f"{self.MAX_PLAUSIBLE_ROTATION_RAD} rad)")
         self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0])
-        data = [mbs.GetSensorStoredData(s) for s in self.sensors]
-        time = self.uniform_time(data[0][:, 0], self.time_step_s)
-        half_b = 0.5 * h.contact_distance
+        data = [[mbs.GetSensorStoredData(s) for s in gear] for gear in self.sensors]
+        time = self.uniform_time(data[0][0][:, 0], self.time_step_s)
         loads = np.empty((len(time), 2, 2))
-        for i in range(2):
-            # Exudyn 1.13's dynamic solver reports the joint reaction with the opposite sign of the static
-            # solver (measured; the static/transient agreement test guards this)
-            fz, mx = -data[2 * i][:, 3], -data[2 * i + 1][:, 1]
-            loads[:, i, 0] = 0.5 * fz - 0.5 * mx / half_b   # right
-            loads[:, i, 1] = 0.5 * fz + 0.5 * mx / half_b   # left
+        for i, gear in enumerate(data):
+            if h.wheelset_joints:
+                # Exudyn 1.13's dynamic solver reports the joint reaction with the opposite sign of the static
+                # solver (measured; the static/transient agreement test guards this)
+                f_rail, m_rail = -gear[0][:, 1:], -gear[1][:, 1:]
+            else:
+                f_rail, m_rail = five_mass.rail_wrench(h, i, *(d[:, 1:] for d in gear))
+            loads[:, i] = five_mass.wheel_forces_from_rail_wrench(f_rail, m_rail, h.contact_distance)
         if not np.isfinite(loads).all():
             raise SimulationError("transient run produced non-finite wheel loads")
         return CaseResult(time, np.ascontiguousarray(windward_lee(loads, self.sign)), self.static_wheel_loads)

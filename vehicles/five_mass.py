@@ -1,20 +1,26 @@
 """The five-mass model of EN 14067-6 Annex H (seed sec. 3.1, Fig. 7) assembled in Exudyn.
 
 Bodies: two equivalent wheelsets fixed to the track, two bogie frames, one car body; 11 degrees of
-freedom: lateral, vertical and roll of both bogies and the car body, plus car-body pitch and yaw. Each
-wheelset is held by a rigid joint at rail level on the track centre line; the joint's reaction force and
-moment give the wheel-rail forces Q of the two wheels (the Q_ij of the seed, reaction forces).
+freedom: lateral, vertical and roll of both bogies and the car body, plus car-body pitch and yaw. The
+wheelsets do not move, so they are frames fixed to the ground: each primary stage connects the track to
+its bogie, and the wheel-rail forces Q of the two wheels of a wheelset (the Q_ij of the seed) follow from
+the equilibrium of the fixed wheelset under its primary stage's force and moment and its own weight
+(:func:`rail_wrench`). ``build(..., wheelset_bodies=True)`` builds the wheelsets as rigid bodies held by
+rigid joints instead and reads Q from the joint reactions: the same model with 12 more coordinates and
+12 constraints (1.7x the cost of a run), kept as the independent check of the force path (tests).
 
 Frame: x along the track (direction of travel) from the middle of the car, y to the left, z up from
 rail level. Each suspension stage of a running gear is one 6D spring-damper at the running-gear centre
 whose two markers coincide in the design position, so its displacement is measured from it; it carries
 the static preload through an offset, so that without wind and with a_q = 0 the design position is the
-equilibrium.
+equilibrium. The stage's bump stops are part of that element's law (a user function), not separate
+elements (:func:`_stage_law`).
 """
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.spatial.transform import Rotation
 
 import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
@@ -35,8 +41,12 @@ class FiveMassHandles:
     car_body: int
     bogies: list
     wheelsets: list
+    """Wheelset bodies (``wheelset_bodies=True`` only; empty when the wheelsets are ground-fixed frames)."""
     wheelset_joints: list
+    """Their rigid joints to the track (``wheelset_bodies=True`` only)."""
     springs: dict = field(default_factory=dict)
+    """Stage name -> its element per running gear (front, rear); ``springs["primary"][i]`` carries the
+    wheel loads of running gear i when the wheelsets are ground-fixed."""
     anti_roll_bars: list = field(default_factory=list)
     gravity_loads: list = field(default_factory=list)
     force_load: int = -1
@@ -44,6 +54,13 @@ class FiveMassHandles:
     bogie_x: tuple = ()
     contact_distance: float = 1.5
     user_functions: list = field(default_factory=list)
+    primary_points: list = field(default_factory=list)
+    """Global design point of each running gear's primary element [m]."""
+    wheelset_mass: float = 0.0
+    wheelset_height: float = 0.0
+    gravity: float = 9.81
+    lateral_acceleration: float = 0.0
+    """The signed lateral part of the gravity loads (``set_gravity``) [m/s^2]."""
 
 
 def _body(mbs, data_mass, inertia, position):
@@ -67,39 +84,6 @@ def _hold_longitudinally(mbs, ground, car, car_pos, reaction_height):
                            constrainedAxes=[1, 0, 0, 0, 0, 0])
 
 
-def _bump_uf(stop, axis, maximum):
-    """Bump-stop force (and no linear part) on one axis of a 6D spring-damper user function.
-
-    The intrinsic RigidBodySpringDamper hands the user function the relative displacement of the two
-    markers in its mid-frame; the returned force is applied at the mid-point to both bodies, so the
-    element is moment-consistent (checked by the whole-vehicle moment balance test).
-    """
-    def uf(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
-           rotJ0, rotJ1, offset):
-        force = [0.0] * 6
-        force[axis] = bump_stop_force(displacement[axis], stop, maximum)
-        return force
-    return uf
-
-
-def _bump_stop(mbs, handles, name, bodies, positions, point, stop, axis, symbolic=True):
-    """A bump stop between two bodies at a global design point (zero force inside its gaps)."""
-    point = np.asarray(point, dtype=float)
-    item = mbs.CreateRigidBodySpringDamper(
-        itemNumbers=list(bodies), localPosition0=list(point - positions[0]),
-        localPosition1=list(point - positions[1]), stiffness=np.zeros((6, 6)), damping=np.zeros((6, 6)),
-        useIntrinsicFormulation=True)
-    if symbolic:
-        uf = CreateSymbolicUserFunction(mbs, _bump_uf(stop, axis, exu.symbolic.max),
-                                        "springForceTorqueUserFunction", item)
-    else:
-        uf = _bump_uf(stop, axis, max)
-    mbs.SetObjectParameter(item, "springForceTorqueUserFunction", uf)
-    handles.user_functions.append(uf)
-    handles.springs.setdefault(name, []).append(item)
-    return item
-
-
 def _preloads(mech, gravity):
     """Static vertical force per side of one running gear in the primary and secondary suspension [N]."""
     secondary = 0.5 * mech.car_body.mass * gravity / 2
@@ -107,7 +91,8 @@ def _preloads(mech, gravity):
     return primary, secondary
 
 
-def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, symbolic: bool = True) -> FiveMassHandles:
+def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, symbolic: bool = True,
+          wheelset_bodies: bool = False) -> FiveMassHandles:
     """Add the five-mass model to ``mbs`` and return its handles.
 
     Parameters
@@ -120,6 +105,10 @@ def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, sy
         g [m/s^2]; the gravity loads start as (0, 0, -g) and are tilted for a_q with ``set_gravity``.
     symbolic : bool
         Bump stops as symbolic user functions (fast) or Python user functions (for checks).
+    wheelset_bodies : bool
+        False (default): the wheelsets are frames fixed to the track, Q from the primary stages
+        (:func:`rail_wrench`). True: rigid wheelset bodies held by rigid joints, Q from the joint
+        reactions (the check path; same results, 1.7x the cost of a run).
 
     Returns
     -------
@@ -130,21 +119,27 @@ def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, sy
     car_pos = np.array([0.0, 0.0, h_car])
     car = _body(mbs, mech.car_body.mass, mech.car_body.inertia, car_pos)
     _hold_longitudinally(mbs, ground, car, car_pos, mech.drag_reaction_height)
-    handles = FiveMassHandles(car, [], [], [], bogie_x=(a, -a), contact_distance=mech.contact_distance)
+    handles = FiveMassHandles(car, [], [], [], bogie_x=(a, -a), contact_distance=mech.contact_distance,
+                              wheelset_mass=mech.wheelset.mass, wheelset_height=mech.wheelset.height_cog,
+                              gravity=gravity)
     p_pre, s_pre = _preloads(mech, gravity)
     pri, sec = mech.primary, mech.secondary
     for x in (a, -a):
-        ws_pos = np.array([x, 0.0, mech.wheelset.height_cog])
         bogie_pos = np.array([x, 0.0, mech.bogie.height_cog])
-        ws = mbs.CreateRigidBody(inertia=RigidBodyInertia(mass=mech.wheelset.mass,
-                                                          inertiaTensor=np.diag([1.0, 1.0, 1.0])),
-                                 referencePosition=list(ws_pos), nodeType=exu.NodeType.RotationRxyz)
-        joint = mbs.CreateGenericJoint(itemNumbers=[ground, ws], position=[x, 0.0, 0.0], constrainedAxes=[1] * 6)
+        if wheelset_bodies:
+            ws_pos = np.array([x, 0.0, mech.wheelset.height_cog])
+            ws = mbs.CreateRigidBody(inertia=RigidBodyInertia(mass=mech.wheelset.mass,
+                                                              inertiaTensor=np.diag([1.0, 1.0, 1.0])),
+                                     referencePosition=list(ws_pos), nodeType=exu.NodeType.RotationRxyz)
+            handles.wheelsets.append(ws)
+            handles.wheelset_joints.append(mbs.CreateGenericJoint(itemNumbers=[ground, ws], position=[x, 0.0, 0.0],
+                                                                  constrainedAxes=[1] * 6))
+        else:
+            ws, ws_pos = ground, np.zeros(3)   # ground-fixed: the element's first marker is a track point
         bogie = _body(mbs, mech.bogie.mass, mech.bogie.inertia, bogie_pos)
         _fix(mbs, bogie, [0, 4, 5])
-        handles.wheelsets.append(ws)
-        handles.wheelset_joints.append(joint)
         handles.bogies.append(bogie)
+        handles.primary_points.append(np.array([x, 0.0, pri.height]))
         _stage(mbs, handles, "primary", pri, (ws, bogie), (ws_pos, bogie_pos), x, p_pre, symbolic)
         _stage(mbs, handles, "secondary", sec, (bogie, car), (bogie_pos, car_pos), x, s_pre, symbolic)
         arb = mech.anti_roll_bar
@@ -162,34 +157,68 @@ def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, sy
     return handles
 
 
+def _stage_law(stiffness, damping, offset, stage, maximum):
+    """User function of a stage element with bump stops: its linear 6D law plus the stops' forces.
+
+    The lateral stop sits at the running-gear centre, the element's own point: its deflection is the
+    element's lateral displacement. A vertical stop sits at y = +-b (b the stage's lateral semi-spacing):
+    in the element's mid-frame its deflection is u_z +- b theta_x (u, theta: the displacement and rotation
+    vector the element hands over), exact to O(b theta^3 / 24) (0.1 um at a relative roll of 0.05 rad),
+    and its force F adds the roll moment +-b F, the derivative of its potential: the stop acts exactly as
+    a separate element at its own point would, to that order, and the law stays conservative.
+    """
+    k = [float(stiffness[i, i]) for i in range(6)]
+    d = [float(damping[i, i]) for i in range(6)]
+    off = [float(o) for o in offset]
+    b, vertical, lateral = stage.lateral_semi_spacing, stage.vertical_bump_stop, stage.lateral_bump_stop
+
+    def law(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness_, damping_,
+            rotJ0, rotJ1, offset_):
+        q = [displacement[0], displacement[1], displacement[2], rotation[0], rotation[1], rotation[2]]
+        v = [velocity[0], velocity[1], velocity[2], angularVelocity[0], angularVelocity[1], angularVelocity[2]]
+        f = [k[i] * (q[i] - off[i]) + d[i] * v[i] for i in range(6)]
+        if vertical is not None:
+            for side in (1.0, -1.0):
+                force = bump_stop_force(displacement[2] + side * b * rotation[0], vertical, maximum)
+                f[2] = f[2] + force
+                f[3] = f[3] + side * b * force
+        if lateral is not None:
+            f[1] = f[1] + bump_stop_force(displacement[1], lateral, maximum)
+        return f
+    return law
+
+
 def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic):
-    """One stage of one running gear: a lumped 6D spring-damper at the running-gear centre, plus bump stops.
+    """One stage of one running gear: a lumped 6D spring-damper at the running-gear centre.
 
     The left and right elements (``elements_per_side`` each, at +-lateral_semi_spacing) are lumped into
     lateral, vertical and roll stiffness of one RigidBodySpringDamper in the intrinsic (mid-point)
     formulation, which applies force and moment consistently to both bodies, so that the lateral shift
     of the car body's weight reaches the wheels (a Cartesian spring between points that drift apart
-    would add a spurious couple). Bump stops are separate 6D elements of the same formulation that carry
-    only the stop force.
+    would add a spurious couple). A stage with bump stops gets them in the element's law
+    (:func:`_stage_law`, one user function per element: 1.2x faster than one element per stop).
     """
     n, b = stage.elements_per_side, stage.lateral_semi_spacing
     k_y, k_z = 2 * n * stage.lateral.stiffness, 2 * n * stage.vertical.stiffness
     d_y, d_z = 2 * n * stage.lateral.damping, 2 * n * stage.vertical.damping
     stiffness = np.diag([0.0, k_y, k_z, k_z * b * b, 0.0, 0.0])  # per running gear, both sides
     damping = np.diag([0.0, d_y, d_z, d_z * b * b, 0.0, 0.0])
+    offset = [0.0, 0.0, 2 * preload / k_z, 0.0, 0.0, 0.0]
     point = np.array([x, 0.0, stage.height])
     item = mbs.CreateRigidBodySpringDamper(
         itemNumbers=list(bodies), localPosition0=list(point - positions[0]),
         localPosition1=list(point - positions[1]), stiffness=stiffness, damping=damping,
-        offset=[0.0, 0.0, 2 * preload / k_z, 0.0, 0.0, 0.0], useIntrinsicFormulation=True)
+        offset=offset, useIntrinsicFormulation=True)
     handles.springs.setdefault(name, []).append(item)
-    if stage.vertical_bump_stop is not None:
-        for side in (1.0, -1.0):
-            _bump_stop(mbs, handles, f"{name}_vertical_bump_stop", bodies, positions, [x, side * b, stage.height],
-                       stage.vertical_bump_stop, axis=2, symbolic=symbolic)
-    if stage.lateral_bump_stop is not None:
-        _bump_stop(mbs, handles, f"{name}_lateral_bump_stop", bodies, positions, [x, 0.0, stage.height],
-                   stage.lateral_bump_stop, axis=1, symbolic=symbolic)
+    if stage.vertical_bump_stop is None and stage.lateral_bump_stop is None:
+        return
+    if symbolic:
+        law = CreateSymbolicUserFunction(mbs, _stage_law(stiffness, damping, offset, stage, exu.symbolic.max),
+                                         "springForceTorqueUserFunction", item)
+    else:
+        law = _stage_law(stiffness, damping, offset, stage, max)
+    mbs.SetObjectParameter(item, "springForceTorqueUserFunction", law)
+    handles.user_functions.append(law)
 
 
 def set_gravity(mbs: exu.MainSystem, handles: FiveMassHandles, lateral_acceleration: float,
@@ -197,6 +226,7 @@ def set_gravity(mbs: exu.MainSystem, handles: FiveMassHandles, lateral_accelerat
     """Tilt the gravity loads: (0, a_y, -g) with a_y the signed lateral part (a_q with its direction) [m/s^2]."""
     for load in handles.gravity_loads:
         mbs.SetLoadParameter(load, "loadVector", [0.0, float(lateral_acceleration), -gravity])
+    handles.lateral_acceleration, handles.gravity = float(lateral_acceleration), float(gravity)
 
 
 def set_car_loads(mbs: exu.MainSystem, handles: FiveMassHandles, front: ArrayLike, rear: ArrayLike) -> None:
@@ -207,8 +237,57 @@ def set_car_loads(mbs: exu.MainSystem, handles: FiveMassHandles, front: ArrayLik
     mbs.SetLoadParameter(handles.torque_load, "loadVector", [float(v) for v in total[3:]])
 
 
+PRIMARY_OUTPUTS = (exu.OutputVariableType.ForceLocal, exu.OutputVariableType.TorqueLocal,
+                   exu.OutputVariableType.Rotation, exu.OutputVariableType.DisplacementLocal)
+"""Outputs of a ground-fixed primary element that :func:`rail_wrench` needs, in its argument order."""
+
+
+def rail_wrench(handles: FiveMassHandles, gear: int, force, torque, rotation, displacement):
+    """Force and moment of the rails on a ground-fixed wheelset (about the rail-level point below it).
+
+    The wheelset does not move, so the rails balance its primary stage and its weight. The intrinsic
+    RigidBodySpringDamper hands out its spring force f and torque m in its mid-frame R_mid = exp(theta/2)
+    (theta the relative rotation vector of its markers), acting at the mid-point p_0 + R_mid u / 2 of the
+    markers (u the displacement in the mid-frame); on the track-side marker, i.e. the wheelset, they act
+    with the sign of f and m. Checked against a model with wheelset bodies and joint reactions (tests).
+
+    Parameters
+    ----------
+    handles : FiveMassHandles
+    gear : int
+        Running gear (0 front, 1 rear).
+    force, torque, rotation, displacement : array_like, shape (..., 3)
+        The element's :data:`PRIMARY_OUTPUTS`.
+
+    Returns
+    -------
+    (ndarray, ndarray), shapes (..., 3)
+        Force and moment of the rails on the wheelset [N, N m].
+    """
+    def rows(x):
+        return np.asarray(x, dtype=float).reshape(-1, 3)
+    r_mid = Rotation.from_rotvec(0.5 * rows(rotation))
+    shape = np.shape(force)
+    f_ws, m_ws = r_mid.apply(rows(force)), r_mid.apply(rows(torque))   # the primary's force and torque on the wheelset
+    rail_point = np.array([handles.bogie_x[gear], 0.0, 0.0])
+    arm = handles.primary_points[gear] - rail_point + 0.5 * r_mid.apply(rows(displacement))
+    weight = handles.wheelset_mass * np.array([0.0, handles.lateral_acceleration, -handles.gravity])
+    weight_arm = np.array([0.0, 0.0, handles.wheelset_height])
+    f_rail = -f_ws - weight
+    m_rail = -m_ws - np.cross(arm, f_ws) - np.cross(weight_arm, weight)
+    return f_rail.reshape(shape), m_rail.reshape(shape)
+
+
+def wheel_forces_from_rail_wrench(f_rail, m_rail, contact_distance: float) -> np.ndarray:
+    """Vertical wheel forces (right, left) [N] of a wheelset from the rails' vertical force and roll moment
+    about the track centre line at rail level (right wheel at y = -b/2, left at +b/2)."""
+    half_b = 0.5 * contact_distance
+    fz, mx = np.asarray(f_rail)[..., 2], np.asarray(m_rail)[..., 0]
+    return np.stack([0.5 * fz - 0.5 * mx / half_b, 0.5 * fz + 0.5 * mx / half_b], axis=-1)
+
+
 def wheel_loads(mbs: exu.MainSystem, handles: FiveMassHandles) -> np.ndarray:
-    """Vertical wheel forces from the wheelset joint reactions (static solver's sign).
+    """Vertical wheel forces of the current (static) state.
 
     Returns
     -------
@@ -216,9 +295,13 @@ def wheel_loads(mbs: exu.MainSystem, handles: FiveMassHandles) -> np.ndarray:
         [running gear (front, rear), side (right y < 0, left y > 0)] [N].
     """
     out = np.empty((2, 2))
-    half_b = 0.5 * handles.contact_distance
-    for i, joint in enumerate(handles.wheelset_joints):
-        fz = mbs.GetObjectOutput(joint, exu.OutputVariableType.ForceLocal)[2]
-        mx = mbs.GetObjectOutput(joint, exu.OutputVariableType.TorqueLocal)[0]
-        out[i] = (0.5 * fz - 0.5 * mx / half_b, 0.5 * fz + 0.5 * mx / half_b)
+    for i in range(2):
+        if handles.wheelset_joints:   # the joint reaction on the wheelset (static solver's sign)
+            joint = handles.wheelset_joints[i]
+            f_rail = mbs.GetObjectOutput(joint, exu.OutputVariableType.ForceLocal)
+            m_rail = mbs.GetObjectOutput(joint, exu.OutputVariableType.TorqueLocal)
+        else:
+            element = handles.springs["primary"][i]
+            f_rail, m_rail = rail_wrench(handles, i, *(mbs.GetObjectOutput(element, o) for o in PRIMARY_OUTPUTS))
+        out[i] = wheel_forces_from_rail_wrench(f_rail, m_rail, handles.contact_distance)
     return out

@@ -27,14 +27,14 @@ def with_mechanics(vehicle, mech):
 
 
 def five_mass_case(mech=None, a_q_ms2=0.0, wind_side="right", solver=None, gravity=9.81, symbolic=True,
-                   train_speed_ms=300 / 3.6):
+                   train_speed_ms=300 / 3.6, wheelset_bodies=False):
     """A FiveMassCase of the default vehicle, or of it with the mechanics ``mech``."""
     vehicle = default_vehicle()
     if mech is not None:
         vehicle = with_mechanics(vehicle, mech)
     settings = CaseSettings(train_speed_ms=train_speed_ms, a_q_ms2=a_q_ms2, wind_side=wind_side,
                             solver=solver or SolverSettings(), gravity=gravity)
-    return FiveMassCase(vehicle, settings, symbolic=symbolic)
+    return FiveMassCase(vehicle, settings, symbolic=symbolic, wheelset_bodies=wheelset_bodies)
 
 
 def unloading_under(case, front, rear):

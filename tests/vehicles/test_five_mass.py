@@ -143,38 +143,46 @@ def _node_coordinates(mbs, body):
 
 
 @pytest.mark.validation
-def test_moment_balance_about_the_lee_rail_at_large_deflection(vehicle, solver):
+@pytest.mark.parametrize("wheelset_bodies", [False, True])
+def test_moment_balance_about_the_lee_rail_at_large_deflection(vehicle, solver, wheelset_bodies):
     """Whole-vehicle equilibrium in the deformed state: the windward wheel loads balance the moments of
     gravity (at the displaced centres of gravity, tilted by a_q) and of the wind about the lee rail.
 
     This holds only if every internal element is moment-consistent (a Cartesian spring between points
-    that drift apart would add a spurious couple and hide the lateral shift of the car body's weight).
+    that drift apart would add a spurious couple and hide the lateral shift of the car body's weight),
+    and only if the wheel loads read from the primary stages of ground-fixed wheelsets (or from the
+    joints of wheelset bodies) are the rails' forces.
     """
     import exudyn as exu
     a_q = 0.6
     track = steady_loads(vehicle.aerodynamics, 250 / 3.6, 36.0, np.pi / 2)  # bump stops engaged
     m = vehicle.mechanics
-    with five_mass_case(m, a_q, "right", solver) as case:
+    with five_mass_case(m, a_q, "right", solver, wheelset_bodies=wheelset_bodies) as case:
         mbs, h = case.mbs, case.handles
         q = case.static_wheel_forces(track / 2, track / 2)
         lee_y, b = 0.5 * m.contact_distance, m.contact_distance
         bodies = [(h.car_body, m.car_body.mass, m.car_body.height_cog)]
         bodies += [(bg, m.bogie.mass, m.bogie.height_cog) for bg in h.bogies]
-        bodies += [(w, m.wheelset.mass, m.wheelset.height_cog) for w in h.wheelsets]
         moment = 0.0  # about the x axis through (y = lee_y, z = 0), positive overturning towards the lee
         for body, mass, height in bodies:
             c = _node_coordinates(mbs, body)
             y, z = c[1], height + c[2]
             fy, fz = mass * a_q, -mass * G
             moment += -((y - lee_y) * fz - z * fy)
+        assert len(h.wheelsets) == (2 if wheelset_bodies else 0)
+        for w in h.wheelsets:   # they do not move (rigid joints)
+            np.testing.assert_allclose(_node_coordinates(mbs, w), 0.0, atol=1e-12)
+        fy, fz = m.wheelset.mass * a_q, -m.wheelset.mass * G
+        moment += -2 * ((0.0 - lee_y) * fz - m.wheelset.height_cog * fy)   # two wheelsets at y = 0
         car = mbs.GetObjectOutputBody(h.car_body, exu.OutputVariableType.Position, localPosition=[0, 0, 0])
         # the aero resultant acts at the rail-level point below the car's middle, moving with the car body
         p = mbs.GetObjectOutputBody(h.car_body, exu.OutputVariableType.Position,
                                     localPosition=[0, 0, -m.car_body.height_cog])
         moment += -((p[1] - lee_y) * track[2] - p[2] * track[1])
         moment += -track[3]
-        stop_force = max(abs(mbs.GetObjectOutput(i, exu.OutputVariableType.ForceLocal)[1])
-                         for i in h.springs["secondary_lateral_bump_stop"])
+        # the lateral stops' force from their characteristic at the secondary elements' lateral deflection
+        stop_force = max(abs(bump_stop_force(mbs.GetObjectOutput(i, exu.OutputVariableType.DisplacementLocal)[1],
+                                             m.secondary.lateral_bump_stop)) for i in h.springs["secondary"])
     assert car[1] > 0.1 and stop_force > 1e4  # the car body drifted to the lee side, into its lateral stops
     # about the lee rail: b * Q_windward = -(overturning moment); tolerance 1e-5 of the restoring moment
     # m g b/2 (observed 7e-6: the static Newton tolerance)
@@ -268,3 +276,31 @@ def test_a_spurious_static_root_is_not_taken_for_the_equilibrium(vehicle, solver
             values.append(unloading_under(case, half, half))
     values = np.array(values)
     assert np.all(values[0] < values[1]) and np.all(values[1] < values[2])
+
+
+@pytest.mark.validation
+def test_ground_fixed_wheelsets_equal_wheelset_bodies_with_joint_reactions(vehicle, solver):
+    """The wheel loads from the primary stages of ground-fixed wheelsets (five_mass.rail_wrench) against
+    the second force path: wheelset bodies held by rigid joints, Q from the joint reactions. Static
+    (bump stops engaged, a_q of both signs) and transient (turbulent wind, 110 s). Static to 1e-9 of Q0
+    (the static Newton tolerance 1e-10 of the residual); transient to 1e-5 in dQ/Q0, the dynamic Newton
+    tolerance (relative 1e-5) acting on differently sized systems (observed 2e-6)."""
+    from assessment.evaluation import PointModel
+    q = {}
+    for bodies in (False, True):
+        for a_q, speed, u in ((0.6, 250, 36.0), (-0.5, 120, 31.0), (0.0, 300, 25.0)):
+            track = steady_loads(vehicle.aerodynamics, speed / 3.6, u, np.pi / 2)
+            with five_mass_case(None, a_q, "right", solver, wheelset_bodies=bodies) as case:
+                q[bodies, a_q] = case.static_wheel_forces(track / 2, track / 2)
+                q0 = case.static_wheel_loads
+    for a_q in (0.6, -0.5, 0.0):
+        np.testing.assert_allclose(q[False, a_q], q[True, a_q], atol=1e-9 * q0.max())
+    scenario = default_scenario()
+    scenario = dataclasses.replace(scenario, wind_model="stochastic",
+                                   solver=dataclasses.replace(scenario.solver, method="transient"))
+    peaks = []
+    for bodies in (False, True):
+        with five_mass_case(None, 0.0, "right", scenario.solver, wheelset_bodies=bodies) as case:
+            peaks.append(PointModel(case, vehicle, scenario, 300 / 3.6, realisation=1)(22.3))
+    assert peaks[0].max() > 0.8       # near the critical point, the lateral bump stops engaged
+    np.testing.assert_allclose(peaks[0], peaks[1], atol=1e-5)
