@@ -34,9 +34,10 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 ESTIMATE_MODEL = "quasi_static"
-"""Model whose static path gives the first guess and the search bracket of models without one: the
-quasi-static equilibrium (docs/quasi-static.md), within 0.07 m/s of the five-mass model's static critical
-wind speed and microseconds per solve instead of milliseconds."""
+"""Model whose static path gives the quasi-static first guess of every transient search and the search
+bracket of models without a static path: the quasi-static equilibrium (docs/quasi-static.md), within
+0.07 m/s of the five-mass model's static critical wind speed and microseconds per solve instead of
+milliseconds."""
 
 
 def running_gear_names(n_gears: int) -> tuple:
@@ -154,8 +155,8 @@ class QuasiStaticGuess:
 
     At a wind speed u the point's own load histories (the same gust placement or turbulence realisation
     as the transient runs) are filtered like the unloading (the 2 Hz filter); at the largest peaks of the
-    filtered lee-rail moment the static equilibrium of a model with a static path (this model, or the
-    five-mass model of the same vehicle) gives the unloading. Its maximum S(u) is the quasi-static
+    filtered lee-rail moment the static equilibrium of a model with a static path (:data:`ESTIMATE_MODEL`
+    of the same vehicle) gives the unloading. Its maximum S(u) is the quasi-static
     response to the same wind; its root S(u) = limit and its slope there start the secant search of the
     transient model (``assessment.search.critical_wind_speed_from_guess``). Dynamic amplification and
     the differences between the models are what the secant steps correct.
@@ -208,14 +209,16 @@ def _peaks(values: np.ndarray, start: int, separation: int, count: int) -> list:
 
 
 def _quasi_static_start(case, vehicle_data, scenario, ctx: PointContext, a_q_ms2: float):
-    """(guess, slope) of :class:`QuasiStaticGuess` for a transient point, or None."""
-    mech = vehicle_data.mechanics
-    if case.has_static_path:
-        return QuasiStaticGuess(case, ctx, mech.contact_distance).guess(scenario.search)
+    """(guess, slope) of :class:`QuasiStaticGuess` for a transient point, or None.
+
+    The static equilibria come from :data:`ESTIMATE_MODEL` for every model: microseconds per solve, where
+    the five-mass model's own static solves made half the cost of its guess (0.3 s per stochastic search,
+    against two 0.6 s runs); the guess only starts the secant steps, which correct the difference.
+    """
     with open_point_case(vehicle_data, scenario, ctx.train_speed_ms, a_q_ms2, model=ESTIMATE_MODEL) as other:
         estimate_ctx = PointContext(ctx.aerodynamics, scenario, ctx.train_speed_ms, ctx.wind_angle_rad,
                                     other.running_gear_positions_m, ctx.time_step_s, ctx.realisation)
-        return QuasiStaticGuess(other, estimate_ctx, mech.contact_distance).guess(scenario.search)
+        return QuasiStaticGuess(other, estimate_ctx, vehicle_data.mechanics.contact_distance).guess(scenario.search)
 
 
 def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_kmh: float, a_q_ms2: float,
@@ -247,7 +250,12 @@ def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_km
             if start is not None:
                 res = critical_wind_speed_from_guess(max_unloading, start[0], start[1], search.unloading_limit,
                                                      search.max_wind_speed_ms, search.wind_speed_tolerance_ms,
-                                                     search.unloading_tolerance, search.max_evaluations)
+                                                     search.unloading_tolerance, search.max_evaluations,
+                                                     accept_secant_root=search.accept_secant_root)
+                if res.interpolated_between is not None:   # per running gear, the same secant
+                    u_a, u_b = res.interpolated_between
+                    w = (res.wind_speed_ms - u_a) / (u_b - u_a)
+                    per_gear[res.wind_speed_ms] = (1 - w) * per_gear[u_a] + w * per_gear[u_b]
             else:
                 bracket = search.initial_bracket_ms
                 if search.bracket_from_static_estimate and not model.static:
@@ -256,6 +264,7 @@ def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_km
                                           search.max_wind_speed_ms, search.wind_speed_tolerance_ms,
                                           search.unloading_tolerance, search.max_evaluations)
             if time_history_file is not None and math.isfinite(res.wind_speed_ms) and not model.static:
+                # (at a secant root this runs the model at the critical wind speed for the files)
                 write_time_histories(time_history_file, model, res.wind_speed_ms)
                 if hasattr(case, "contact_view"):     # models with wheel-rail contact (the multibody car)
                     write_contact_view(contact_view_file(time_history_file), model)

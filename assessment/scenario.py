@@ -44,8 +44,13 @@ class SearchSettings:
     max_evaluations: int = spec("-", "model evaluations allowed per point", 60, min=4, max=1000)
     quasi_static_guess: bool = spec(
         "-", "transient and unsteady runs: start at the quasi-static critical wind speed of the point's own load "
-        "histories (static equilibria at their peaks) and refine it by secant steps (about 3 runs per point); "
+        "histories (static equilibria at their peaks) and refine it by secant steps (2-3 runs per point); "
         "false: Brent's method on the bracket below (5-7 runs)", True)
+    accept_secant_root: bool = spec(
+        "-", "with quasi_static_guess: accept the secant root of the last two runs without a confirming run when "
+        "they bracket the limit, the latest is within unloading_tolerance and the interpolation error bound "
+        "|u - u_a| |u - u_b| / u is at most half of wind_speed_tolerance_ms (about 2.2 instead of 2.8 runs per "
+        "stochastic point); false: the result is always a run's wind speed", True)
     bracket_from_static_estimate: bool = spec(
         "-", "transient and unsteady runs: start from a bracket around the static steady-wind critical speed "
         "(a cheap estimate) instead of initial_bracket_ms", True)

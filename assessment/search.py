@@ -27,7 +27,9 @@ class SearchResult:
     """Outcome of one critical wind speed search.
 
     ``wind_speed_ms`` is NaN unless ``status == "ok"`` or ``"tolerance_not_met"``; ``history`` holds every
-    (wind speed [m/s], unloading [-]) evaluated, in order.
+    (wind speed [m/s], unloading [-]) evaluated, in order. ``interpolated_between`` is the pair of
+    evaluated wind speeds whose secant root the result is (``unloading`` then the secant's value there,
+    the limit), or None when the result is an evaluated wind speed.
     """
 
     wind_speed_ms: float
@@ -36,6 +38,7 @@ class SearchResult:
     reason: str
     evaluations: int
     history: tuple = field(default=(), repr=False)
+    interpolated_between: tuple | None = None
 
     @property
     def ok(self) -> bool:
@@ -136,15 +139,27 @@ def _no_root(status, f, limit, u_max):
     return SearchResult(math.nan, value, status, reason, len(f.history), tuple(f.history))
 
 
+def secant_error_bound(u_root: float, u_a: float, u_b: float) -> float:
+    """Bound on the error of the secant root u_root of two evaluations at u_a and u_b [m/s].
+
+    Linear interpolation of a smooth f between u_a and u_b misses the root by about
+    |f''/(2 f')| |u_root - u_a| |u_root - u_b| (the derivatives at points between them). For an
+    unloading growing like u^p the factor is (p - 1)/(2u); the bound takes p = 5, i.e. 2/u: twice the
+    factor of p = 3, and four times or more that of the exponents of the stochastic five-mass searches
+    (1.3-1.9 measured between their runs: docs/benchmarks.md).
+    """
+    return 2.0 * abs(u_root - u_a) * abs(u_root - u_b) / max(abs(u_root), 1e-9)
+
+
 def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess_ms: float,
                                    slope_per_ms: float | None = None, limit: float = 0.9,
                                    max_wind_speed_ms: float = 80.0, tolerance_ms: float = 0.01,
                                    unloading_tolerance: float = 0.005, max_evaluations: int = 60,
-                                   secant_steps: int = 5) -> SearchResult:
+                                   secant_steps: int = 5, accept_secant_root: bool = False) -> SearchResult:
     """Critical wind speed from a good first guess: a Newton step with an estimated slope, then secant steps.
 
     For an expensive model (a transient run per evaluation) a guess within a few per cent and an
-    estimated slope (from a cheap surrogate) reach the tolerance in about three evaluations, where a
+    estimated slope (from a cheap surrogate) reach the tolerance in two or three evaluations, where a
     bracketed Brent search needs five to seven. The iteration is safeguarded: a step is limited to
     30 % of the wind speed, and when the slope of the evaluated points is not positive or the steps do
     not converge within ``secant_steps``, the evaluated points seed the bracketed search of
@@ -162,12 +177,18 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
         As for :func:`critical_wind_speed`.
     secant_steps : int
         Steps after the first before the bracketed search takes over.
+    accept_secant_root : bool
+        Also accept the secant root u* of the last two evaluations without evaluating it, when they
+        bracket the limit, the latest is within ``unloading_tolerance`` of it, and
+        :func:`secant_error_bound` is at most half of ``tolerance_ms``: the run at u* would only
+        confirm it (it saves that run in most stochastic searches).
 
     Returns
     -------
     SearchResult
         Accepted at an evaluated wind speed u_k when the next secant correction is below
-        ``tolerance_ms`` and |dQ/Q0 - limit| <= ``unloading_tolerance`` there.
+        ``tolerance_ms`` and |dQ/Q0 - limit| <= ``unloading_tolerance`` there; or, with
+        ``accept_secant_root``, at the secant root (``interpolated_between`` set).
     """
     f = _Counted(unloading_at, limit, max_evaluations)
 
@@ -191,7 +212,15 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
             step = -f1 / slope
             if abs(step) < tolerance_ms and abs(f1) <= unloading_tolerance:
                 return SearchResult(u1, f1 + limit, STATUS_OK, "", len(f.history), tuple(f.history))
-            u0, f0, u1 = u1, f1, clamp(u1 + step, u1)
+            root = u1 + step
+            if (accept_secant_root and f0 * f1 < 0 and abs(f1) <= unloading_tolerance
+                    and secant_error_bound(root, u0, u1) <= 0.5 * tolerance_ms):
+                bound = secant_error_bound(root, u0, u1)
+                return SearchResult(root, limit, STATUS_OK,
+                                    f"secant root of the runs at {min(u0, u1):.3f} and {max(u0, u1):.3f} m/s, "
+                                    f"not run (error bound {bound:.4f} m/s)", len(f.history), tuple(f.history),
+                                    interpolated_between=(u0, u1))
+            u0, f0, u1 = u1, f1, clamp(root, u1)
     except _Budget:
         return SearchResult(math.nan, math.nan, STATUS_BUDGET, f"no result within {max_evaluations} model "
                             "evaluations", len(f.history), tuple(f.history))

@@ -20,7 +20,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.spatial.transform import Rotation
 
 import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
@@ -266,16 +265,32 @@ def rail_wrench(handles: FiveMassHandles, gear: int, force, torque, rotation, di
     """
     def rows(x):
         return np.asarray(x, dtype=float).reshape(-1, 3)
-    r_mid = Rotation.from_rotvec(0.5 * rows(rotation))
+    half = 0.5 * rows(rotation)
     shape = np.shape(force)
-    f_ws, m_ws = r_mid.apply(rows(force)), r_mid.apply(rows(torque))   # the primary's force and torque on the wheelset
+    f_ws = _rotate(half, rows(force))     # the primary's force and torque on the wheelset
+    m_ws = _rotate(half, rows(torque))
     rail_point = np.array([handles.bogie_x[gear], 0.0, 0.0])
-    arm = handles.primary_points[gear] - rail_point + 0.5 * r_mid.apply(rows(displacement))
+    arm = handles.primary_points[gear] - rail_point + 0.5 * _rotate(half, rows(displacement))
     weight = handles.wheelset_mass * np.array([0.0, handles.lateral_acceleration, -handles.gravity])
     weight_arm = np.array([0.0, 0.0, handles.wheelset_height])
     f_rail = -f_ws - weight
-    m_rail = -m_ws - np.cross(arm, f_ws) - np.cross(weight_arm, weight)
+    m_rail = -m_ws - _cross(arm, f_ws) - _cross(weight_arm, weight)
     return f_rail.reshape(shape), m_rail.reshape(shape)
+
+
+def _cross(a, b):
+    """Row-wise cross product (np.cross's axis handling costs more than the arithmetic on 3-vectors)."""
+    a, b = np.broadcast_arrays(a, b)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
+def _rotate(w, v):
+    """Rows of v rotated by the rotation vectors w (Rodrigues' formula, regular at w = 0)."""
+    angle = np.sqrt(np.einsum("ij,ij->i", w, w))[:, None]
+    sinc = np.sinc(angle / np.pi)                       # sin|w| / |w|
+    versine = 0.5 * np.sinc(angle / (2 * np.pi)) ** 2   # (1 - cos|w|) / |w|^2
+    return v * np.cos(angle) + sinc * _cross(w, v) + versine * w * np.einsum("ij,ij->i", w, v)[:, None]
 
 
 def wheel_forces_from_rail_wrench(f_rail, m_rail, contact_distance: float) -> np.ndarray:

@@ -58,7 +58,8 @@ def load_updater(set_load: Callable, force_load: int, torque_load: int, history:
     callable
         ``pre_step(mbs, t) -> True``. Exudyn calls it with t at the end of the step; the resultant
         loads are interpolated linearly on the history grid (plain lists: about 10x cheaper than
-        numpy per call).
+        numpy per call). At a grid time (the histories are built on the model's time grid) the grid
+        values are applied as they are, without the interpolation's arithmetic.
     """
     t0, dt = float(history.time_s[0]), history.step_s
     n = len(history.time_s)
@@ -67,6 +68,11 @@ def load_updater(set_load: Callable, force_load: int, torque_load: int, history:
 
     def pre_step(mbs_, t):
         x = (t - t0) / dt
+        k = round(x)
+        if abs(x - k) < 1e-9 and 0 <= k < n:
+            set_load(force_load, "loadVector", forces[k])
+            set_load(torque_load, "loadVector", torques[k])
+            return True
         i = min(max(int(x), 0), n - 2)
         w = min(max(x - i, 0.0), 1.0)
         f0, f1, m0, m1 = forces[i], forces[i + 1], torques[i], torques[i + 1]

@@ -1,6 +1,7 @@
 """Critical wind speed search against analytic surrogate unloading functions (milliseconds, no model)."""
 import math
 
+import numpy as np
 import pytest
 
 from assessment.search import critical_wind_speed, critical_wind_speed_from_guess
@@ -86,3 +87,50 @@ def test_a_wrong_slope_or_guess_falls_back_on_the_bracketed_search():
 def test_the_secant_search_reports_an_unreachable_limit():
     res = critical_wind_speed_from_guess(lambda u: 0.5 * u / 80.0, 40.0, 0.01, max_wind_speed_ms=80.0)
     assert res.status == "not_reached"
+
+
+def _root(f, lo=1.0, hi=80.0):
+    from scipy.optimize import brentq
+    return brentq(lambda u: f(u) - 0.9, lo, hi, xtol=1e-12)
+
+
+@pytest.mark.parametrize("p", [1.3, 2.0, 3.0])
+@pytest.mark.parametrize("guess_error", [-0.06, -0.02, 0.02, 0.06])
+def test_an_accepted_secant_root_lies_within_its_bound_of_the_root(p, guess_error):
+    """Power-law unloading (exponents up to 3; the bound assumes 5): a surrogate slope 20 % too low (the
+    quasi-static start's typical error) and a guess a few per cent off; an accepted secant root is within
+    its stated error bound, which is at most half the tolerance, of the exact root."""
+    def f(u):
+        return 0.9 * (u / 30.0) ** p
+    exact = _root(f)
+    res = critical_wind_speed_from_guess(f, exact * (1 + guess_error), 0.8 * 0.9 * p / 30.0,
+                                         accept_secant_root=True)
+    assert res.ok
+    assert abs(res.wind_speed_ms - exact) < 0.01
+    if res.interpolated_between is not None:
+        from assessment.search import secant_error_bound
+        bound = secant_error_bound(res.wind_speed_ms, *res.interpolated_between)
+        assert abs(res.wind_speed_ms - exact) <= bound <= 0.005
+        assert res.wind_speed_ms not in [u for u, _ in res.history] and res.unloading == 0.9
+
+
+def test_a_secant_root_is_accepted_only_between_runs_on_both_sides_of_the_limit():
+    def f(u):
+        return 0.9 * (u / 30.0) ** 2
+    # a guess below the root with a slope that undershoots: both runs below the limit
+    res = critical_wind_speed_from_guess(f, 29.0, 10.0, accept_secant_root=True)
+    assert res.ok and abs(res.wind_speed_ms - 30.0) < 0.01
+    first_two = [v for _, v in res.history[:2]]
+    assert all(v < 0.9 for v in first_two) and res.evaluations >= 3
+
+
+def test_a_kinked_unloading_keeps_the_accepted_secant_root_within_the_tolerance():
+    """The maximum over time switches peaks as the wind speed grows: the unloading is the maximum of
+    smooth branches, with a kink. Kinks at several places between the runs; every result within the
+    tolerance of the exact root."""
+    for kink in np.linspace(29.0, 31.0, 21):
+        def f(u, k=kink):
+            return max(0.9 * (u / 30.0) ** 2, 0.9 * (k / 30.0) ** 2 + 0.075 * (u - k))
+        exact = _root(f)
+        res = critical_wind_speed_from_guess(f, 31.0, 0.05, accept_secant_root=True)
+        assert res.ok and abs(res.wind_speed_ms - exact) < 0.01, (kink, res)

@@ -60,3 +60,35 @@ def test_the_quasi_static_start_finds_the_root_of_the_bracketed_search_in_fewer_
     # each search stops within its tolerance (0.01 m/s) of the same root
     assert points[0].critical_wind_speed_ms == pytest.approx(points[1].critical_wind_speed_ms, abs=0.02)
     assert points[0].evaluations <= 4 < points[1].evaluations
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("speed_kmh, realisation", [(140.0, 2), (400.0, 1)])
+def test_a_secant_root_accepted_without_a_run_is_confirmed_by_the_run(inputs, speed_kmh, realisation):
+    """A stochastic search that ends on the secant root of its last two runs (no confirming run):
+    running the model there shows the root within the wind-speed tolerance (0.01 m/s): the next secant
+    correction, -f(u*)/slope with the slope of the last two runs, is below it, and |dQ/Q0 - 0.9| within
+    the unloading tolerance. Without the acceptance the same search runs once more and stops within
+    the tolerance of the same root."""
+    import numpy as np
+
+    from assessment.evaluation import PointModel, open_point_case
+    from wind.units import kmh_to_ms
+    vehicle, scenario, _ = inputs
+    stochastic = dataclasses.replace(scenario, wind_model="stochastic",
+                                     solver=dataclasses.replace(scenario.solver, method="transient"))
+    point = evaluate_point(vehicle, stochastic, speed_kmh, 0.0, realisation=realisation)
+    assert point.status == "ok" and point.evaluations == 2 and "secant root" in point.reason
+    u_star = point.critical_wind_speed_ms
+    u_a, u_b = (float(x) for x in point.reason.split("runs at ")[1].split(" m/s")[0].split(" and "))
+    search = stochastic.search
+    with open_point_case(vehicle, stochastic, kmh_to_ms(speed_kmh), 0.0) as case:
+        model = PointModel(case, vehicle, stochastic, kmh_to_ms(speed_kmh), realisation)
+        f_star, f_a, f_b = (float(np.max(model(u))) - search.unloading_limit for u in (u_star, u_a, u_b))
+    slope = (f_b - f_a) / (u_b - u_a)
+    assert abs(f_star / slope) < search.wind_speed_tolerance_ms
+    assert abs(f_star) <= search.unloading_tolerance
+    confirmed = evaluate_point(vehicle, dataclasses.replace(stochastic, search=dataclasses.replace(
+        search, accept_secant_root=False)), speed_kmh, 0.0, realisation=realisation)
+    assert confirmed.evaluations == 3 and confirmed.reason == ""
+    assert confirmed.critical_wind_speed_ms == pytest.approx(u_star, abs=search.wind_speed_tolerance_ms)
