@@ -54,6 +54,8 @@ class ExudynCase:
     """
 
     has_static_path = False
+    DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-5
+    """The transient runs' Newton relative tolerance when ``solver.newton_relative_tolerance`` is None."""
 
     def __init__(self, settings: CaseSettings, default_time_step_s: float):
         self.settings = settings
@@ -61,6 +63,8 @@ class ExudynCase:
         self.sign = settings.lee_sign
         self.gravity = settings.gravity
         self.time_step_s = float(settings.solver.time_step_s or default_time_step_s)
+        given = settings.solver.newton_relative_tolerance
+        self.newton_relative_tolerance = float(self.DEFAULT_NEWTON_RELATIVE_TOLERANCE if given is None else given)
         self.SC = exu.SystemContainer()
         self.mbs = self.SC.AddSystem()
         self.solution_file = None
@@ -86,7 +90,7 @@ class ExudynCase:
         # 0.5 keeps a stale one through bump-stop contacts: 3.4 instead of 1.7 Newton iterations per step,
         # 25 % more time, results equal to 1e-6 in dQ/Q0; docs/benchmarks.md)
         ti.newton.modifiedNewtonContractivity = 0.1
-        ti.newton.relativeTolerance = self.solver.newton_relative_tolerance
+        ti.newton.relativeTolerance = self.newton_relative_tolerance
         ti.newton.absoluteTolerance = self.solver.newton_absolute_tolerance
         ti.verboseMode = 0
         s.solution.file.write = False
@@ -183,7 +187,11 @@ class FiveMassCase(ExudynCase):
 
     has_static_path = True
     DEFAULT_TIME_STEP_S = 0.02
-    """Converged to 5e-5 in dQ/Q0 against 5 ms with 1000x tighter Newton tolerances (tests)."""
+    """Within 1.5-3.4e-4 in dQ/Q0 of 5 ms with tight Newton tolerances (turbulent 110 s runs near the critical
+    wind at 140-400 km/h; at most 0.006 m/s of u_cr; tests check 300 km/h)."""
+    DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-3
+    """Within 5e-6 in dQ/Q0 of 1e-8 over turbulent 110 s runs (30x below the 20 ms step's error), about one
+    Newton iteration per step instead of two (0.85x the time of 1e-5; docs/benchmarks.md)."""
 
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False):
         super().__init__(settings, self.DEFAULT_TIME_STEP_S)

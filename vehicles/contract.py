@@ -61,8 +61,10 @@ class SolverSettings:
                              max=3600.0)
     ramp_time_constant_s: float = spec("s", "t0 of the load ramp, eq. (10)", 2.0, min=0.0, max=100.0)
     spectral_radius: float = spec("-", "generalized-alpha spectral radius", 0.8, min=0.0, max=1.0)
-    newton_relative_tolerance: float = spec("-", "Newton relative tolerance (1e-5: 5e-7 in dQ/Q0, see tests)",
-                                            1e-5, min_exclusive=0.0, max=1e-2)
+    newton_relative_tolerance: float | None = spec(
+        "-", "transient: Newton relative tolerance; null takes the model's default (five-mass 1e-3: within 5e-6 "
+        "in dQ/Q0 of 1e-8 over a turbulent run, 30x below the time step's error; multibody 1e-5; see tests)", None,
+        min_exclusive=0.0, max=1e-2)
     newton_absolute_tolerance: float = spec("-", "Newton absolute tolerance (scaled forces)", 0.1,
                                             min_exclusive=0.0, max=10.0)
 

@@ -7,7 +7,7 @@ its bogie, and the wheel-rail forces Q of the two wheels of a wheelset (the Q_ij
 the equilibrium of the fixed wheelset under its primary stage's force and moment and its own weight
 (:func:`rail_wrench`). ``build(..., wheelset_bodies=True)`` builds the wheelsets as rigid bodies held by
 rigid joints instead and reads Q from the joint reactions: the same model with 12 more coordinates and
-12 constraints (1.7x the cost of a run), kept as the independent check of the force path (tests).
+12 constraints, kept as the independent check of the force path (tests).
 
 Frame: x along the track (direction of travel) from the middle of the car, y to the left, z up from
 rail level. Each suspension stage of a running gear is one 6D spring-damper at the running-gear centre
@@ -107,7 +107,7 @@ def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, sy
     wheelset_bodies : bool
         False (default): the wheelsets are frames fixed to the track, Q from the primary stages
         (:func:`rail_wrench`). True: rigid wheelset bodies held by rigid joints, Q from the joint
-        reactions (the check path; same results, 1.7x the cost of a run).
+        reactions (the check path; the same results at 1.3x the cost of a run).
 
     Returns
     -------

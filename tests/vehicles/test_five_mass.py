@@ -283,8 +283,9 @@ def test_ground_fixed_wheelsets_equal_wheelset_bodies_with_joint_reactions(vehic
     """The wheel loads from the primary stages of ground-fixed wheelsets (five_mass.rail_wrench) against
     the second force path: wheelset bodies held by rigid joints, Q from the joint reactions. Static
     (bump stops engaged, a_q of both signs) and transient (turbulent wind, 110 s). Static to 1e-9 of Q0
-    (the static Newton tolerance 1e-10 of the residual); transient to 1e-5 in dQ/Q0, the dynamic Newton
-    tolerance (relative 1e-5) acting on differently sized systems (observed 2e-6)."""
+    (the static Newton tolerance 1e-10 of the residual); transient to 1e-5 in dQ/Q0, a Newton relative
+    tolerance of 1e-5 acting on differently sized systems (observed 2e-6; with the five-mass default 1e-3
+    the 49 unknowns of the body path converge to 7e-5 only, the 25 of the default path to 5e-6)."""
     from assessment.evaluation import PointModel
     q = {}
     for bodies in (False, True):
@@ -296,8 +297,8 @@ def test_ground_fixed_wheelsets_equal_wheelset_bodies_with_joint_reactions(vehic
     for a_q in (0.6, -0.5, 0.0):
         np.testing.assert_allclose(q[False, a_q], q[True, a_q], atol=1e-9 * q0.max())
     scenario = default_scenario()
-    scenario = dataclasses.replace(scenario, wind_model="stochastic",
-                                   solver=dataclasses.replace(scenario.solver, method="transient"))
+    scenario = dataclasses.replace(scenario, wind_model="stochastic", solver=dataclasses.replace(
+        scenario.solver, method="transient", newton_relative_tolerance=1e-5))
     peaks = []
     for bodies in (False, True):
         with five_mass_case(None, 0.0, "right", scenario.solver, wheelset_bodies=bodies) as case:

@@ -57,3 +57,22 @@ def test_default_time_step_is_converged_for_turbulent_wind():
     # 2e-4 in dQ/Q0 is 1/25 of the search's unloading tolerance (0.005), 0.004 m/s of u_cr; measured 1.8e-4
     # (3e-5 with the seed's smaller load fluctuation, which excites the bump stops less)
     np.testing.assert_allclose(peaks[0], peaks[1], atol=2e-4)
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("speed_kmh, wind_ms, realisation", [(140.0, 30.0, 0), (400.0, 19.0, 2)])
+def test_default_newton_tolerance_is_converged_for_turbulent_wind(speed_kmh, wind_ms, realisation):
+    """The five-mass model's default Newton relative tolerance (1e-3, about one iteration per step) against
+    1e-8 at the same step, near the critical wind speed: within 2e-5 in dQ/Q0, a tenth of the time-step
+    criterion above (measured 5e-6 and 1e-6)."""
+    vehicle, scenario = default_vehicle(), default_scenario()
+    assert scenario.solver.newton_relative_tolerance is None     # the model's default
+    peaks = []
+    for changes in ({}, dict(newton_relative_tolerance=1e-8)):
+        solver = dataclasses.replace(scenario.solver, method="transient", **changes)
+        sc = dataclasses.replace(scenario, wind_model="stochastic", solver=solver)
+        with five_mass_case(None, 0.0, "right", solver) as case:
+            peaks.append(PointModel(case, vehicle, sc, speed_kmh / 3.6, realisation=realisation)(wind_ms))
+            if not changes:
+                assert case.newton_relative_tolerance == 1e-3
+    np.testing.assert_allclose(peaks[0], peaks[1], atol=2e-5)

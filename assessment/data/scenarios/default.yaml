@@ -30,5 +30,5 @@ solver:
   end_time_s: 60.0
   ramp_time_constant_s: 2.0
   spectral_radius: 0.8
-  newton_relative_tolerance: 1.0e-5
+  newton_relative_tolerance: null     # the model's default (five-mass: 1e-3, multibody: 1e-5)
   newton_absolute_tolerance: 0.1
