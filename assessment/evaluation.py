@@ -192,8 +192,15 @@ class QuasiStaticGuess:
         if not math.isfinite(res.wind_speed_ms):
             return None
         u, h = res.wind_speed_ms, max(0.01 * res.wind_speed_ms, 0.05)
-        slope = (self.unloading(u + h) - self.unloading(u - h)) / (2 * h)
-        return u, slope
+        # the slope: the secant of the search's closest evaluations on both sides of the root when they lie
+        # within the central difference's span (brentq usually ends there), else the central difference
+        below = [p for p in res.history if p[1] < search.unloading_limit and u - p[0] <= h]
+        above = [p for p in res.history if p[1] > search.unloading_limit and p[0] - u <= h]
+        if below and above:
+            (u_lo, s_lo), (u_hi, s_hi) = max(below), min(above)
+            if u_hi > u_lo:
+                return u, (s_hi - s_lo) / (u_hi - u_lo)
+        return u, (self.unloading(u + h) - self.unloading(u - h)) / (2 * h)
 
 
 def _peaks(values: np.ndarray, start: int, separation: int, count: int) -> list:

@@ -49,7 +49,7 @@ class SearchSettings:
     accept_secant_root: bool = spec(
         "-", "with quasi_static_guess: accept the secant root of the last two runs without a confirming run when "
         "they bracket the limit, the latest is within unloading_tolerance and the interpolation error bound "
-        "|u - u_a| |u - u_b| / u is at most half of wind_speed_tolerance_ms (about 2.2 instead of 2.8 runs per "
+        "2 |u - u_a| |u - u_b| / u is within wind_speed_tolerance_ms (about 2.1 instead of 2.7 runs per "
         "stochastic point); false: the result is always a run's wind speed", True)
     bracket_from_static_estimate: bool = spec(
         "-", "transient and unsteady runs: start from a bracket around the static steady-wind critical speed "

@@ -155,7 +155,8 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
                                    slope_per_ms: float | None = None, limit: float = 0.9,
                                    max_wind_speed_ms: float = 80.0, tolerance_ms: float = 0.01,
                                    unloading_tolerance: float = 0.005, max_evaluations: int = 60,
-                                   secant_steps: int = 5, accept_secant_root: bool = False) -> SearchResult:
+                                   secant_steps: int = 5, accept_secant_root: bool = False,
+                                   amplified_slope: bool = True) -> SearchResult:
     """Critical wind speed from a good first guess: a Newton step with an estimated slope, then secant steps.
 
     For an expensive model (a transient run per evaluation) a guess within a few per cent and an
@@ -177,11 +178,15 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
         As for :func:`critical_wind_speed`.
     secant_steps : int
         Steps after the first before the bracketed search takes over.
+    amplified_slope : bool
+        The guess is the root of a surrogate (its unloading is ``limit`` there): scale the surrogate's slope
+        by the model's unloading over the surrogate's at the guess for the first step, i.e. assume the
+        model's amplification of the surrogate holds for the slope too.
     accept_secant_root : bool
         Also accept the secant root u* of the last two evaluations without evaluating it, when they
         bracket the limit, the latest is within ``unloading_tolerance`` of it, and
-        :func:`secant_error_bound` is at most half of ``tolerance_ms``: the run at u* would only
-        confirm it (it saves that run in most stochastic searches).
+        :func:`secant_error_bound` is within ``tolerance_ms``: the run at u* would only confirm it (it
+        saves that run in most stochastic searches).
 
     Returns
     -------
@@ -199,7 +204,8 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
         u0 = min(max(float(guess_ms), 1e-3), max_wind_speed_ms)
         f0 = f(u0)
         if slope_per_ms is not None and math.isfinite(slope_per_ms) and slope_per_ms > 0:
-            u1 = clamp(u0 - f0 / slope_per_ms, u0)
+            slope = slope_per_ms * (f0 + limit) / limit if amplified_slope and f0 + limit > 0 else slope_per_ms
+            u1 = clamp(u0 - f0 / slope, u0)
         else:
             u1 = clamp(u0 * (1.03 if f0 < 0 else 0.97), u0)
         for _ in range(secant_steps):
@@ -214,7 +220,7 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
                 return SearchResult(u1, f1 + limit, STATUS_OK, "", len(f.history), tuple(f.history))
             root = u1 + step
             if (accept_secant_root and f0 * f1 < 0 and abs(f1) <= unloading_tolerance
-                    and secant_error_bound(root, u0, u1) <= 0.5 * tolerance_ms):
+                    and secant_error_bound(root, u0, u1) <= tolerance_ms):
                 bound = secant_error_bound(root, u0, u1)
                 return SearchResult(root, limit, STATUS_OK,
                                     f"secant root of the runs at {min(u0, u1):.3f} and {max(u0, u1):.3f} m/s, "

@@ -99,7 +99,7 @@ def _root(f, lo=1.0, hi=80.0):
 def test_an_accepted_secant_root_lies_within_its_bound_of_the_root(p, guess_error):
     """Power-law unloading (exponents up to 3; the bound assumes 5): a surrogate slope 20 % too low (the
     quasi-static start's typical error) and a guess a few per cent off; an accepted secant root is within
-    its stated error bound, which is at most half the tolerance, of the exact root."""
+    its stated error bound, which is within the tolerance, of the exact root."""
     def f(u):
         return 0.9 * (u / 30.0) ** p
     exact = _root(f)
@@ -110,7 +110,7 @@ def test_an_accepted_secant_root_lies_within_its_bound_of_the_root(p, guess_erro
     if res.interpolated_between is not None:
         from assessment.search import secant_error_bound
         bound = secant_error_bound(res.wind_speed_ms, *res.interpolated_between)
-        assert abs(res.wind_speed_ms - exact) <= bound <= 0.005
+        assert abs(res.wind_speed_ms - exact) <= bound <= 0.01
         assert res.wind_speed_ms not in [u for u, _ in res.history] and res.unloading == 0.9
 
 
@@ -134,3 +134,23 @@ def test_a_kinked_unloading_keeps_the_accepted_secant_root_within_the_tolerance(
         exact = _root(f)
         res = critical_wind_speed_from_guess(f, 31.0, 0.05, accept_secant_root=True)
         assert res.ok and abs(res.wind_speed_ms - exact) < 0.01, (kink, res)
+
+
+def test_the_first_step_scales_the_surrogate_slope_by_the_amplification():
+    """The model amplifies the surrogate by 5 % (a dynamic amplification): at the surrogate's root the
+    amplified slope is the model's, so the first step lands where Newton's method with the exact slope
+    would (error 1e-4 relative, second order); the surrogate's own slope lands 3x further off."""
+    def surrogate(u):
+        return 0.9 * (u / 30.0) ** 2
+
+    def model(u):
+        return 1.05 * surrogate(u)
+    exact = 30.0 / math.sqrt(1.05)
+    second = {}
+    for amplified in (True, False):
+        res = critical_wind_speed_from_guess(model, 30.0, 2 * 0.9 / 30.0, amplified_slope=amplified)
+        assert res.ok and abs(res.wind_speed_ms - exact) < 0.01
+        second[amplified] = res.history[1][0]
+    newton = 30.0 - (model(30.0) - 0.9) / (2 * 1.05 * 0.9 / 30.0)
+    assert second[True] == pytest.approx(newton, rel=1e-12)
+    assert abs(second[False] - exact) > 3 * abs(second[True] - exact)
