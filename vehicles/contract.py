@@ -55,7 +55,8 @@ class SolverSettings:
 
     method: str = spec("-", "static (direct equilibrium) or transient (ramp, eq. 10)", "static", choices=METHODS)
     time_step_s: float | None = spec("s", "transient: time step; null takes the model's default (five-mass "
-                                     "0.02 s: converged to 5e-5 in dQ/Q0, see tests)", None,
+                                     "0.02 s: 5e-5 in dQ/Q0 against 5 ms under steady wind and gusts, "
+                                     "1.5-3.4e-4 under turbulence, see tests)", None,
                                      min_exclusive=0.0, max=0.05)
     end_time_s: float = spec("s", "transient under steady wind: simulated time", 60.0, min_exclusive=0.0,
                              max=3600.0)

@@ -40,10 +40,16 @@ def test_static_and_transient_paths_agree():
 
 @pytest.mark.validation
 @pytest.mark.slow   # a convergence study (15 s); the steady and gust step checks stay in the default run
-def test_default_time_step_is_converged_for_turbulent_wind():
-    """The default step (20 ms) and Newton tolerances against h = 5 ms with tolerances 1000x tighter, on
-    the filtered maximum of a turbulent 110 s run at this realisation's critical wind speed (22.98 m/s
-    with the default linearised loads; the accuracy that matters is the search's, near dQ/Q0 = 0.9)."""
+@pytest.mark.parametrize("speed_kmh, wind_ms, realisation", [
+    (300.0, 23.0, 1), (400.0, 19.0, 2),
+    pytest.param(140.0, 30.0, 0, marks=pytest.mark.xfail(strict=True, reason=(
+        "at 140 km/h the 20 ms step is 3.4e-4 off in dQ/Q0 (0.006 m/s of u_cr, below the search "
+        "tolerance), above this test's 2e-4: the bump stops are hit harder at the lower train speed's "
+        "higher critical wind; 25 ms: 5.4e-4, 40 ms: 1.4e-3 (docs/benchmarks.md)")))])
+def test_default_time_step_is_converged_for_turbulent_wind(speed_kmh, wind_ms, realisation):
+    """The default step (20 ms) and Newton tolerances against h = 5 ms with tight tolerances, on the
+    filtered maximum of a turbulent 110 s run near the realisation's critical wind speed (the accuracy
+    that matters is the search's, near dQ/Q0 = 0.9)."""
     vehicle, scenario = default_vehicle(), default_scenario()
     peaks = []
     tight = dict(time_step_s=0.005, newton_relative_tolerance=1e-8, newton_absolute_tolerance=1e-4)
@@ -53,9 +59,10 @@ def test_default_time_step_is_converged_for_turbulent_wind():
         with five_mass_case(None, 0.0, "right", solver) as case:
             if not changes:
                 assert case.time_step_s == 0.02   # the model's default step
-            peaks.append(PointModel(case, vehicle, sc, 300 / 3.6, realisation=1)(23.0))
+            peaks.append(PointModel(case, vehicle, sc, speed_kmh / 3.6, realisation=realisation)(wind_ms))
     # 2e-4 in dQ/Q0 is 1/25 of the search's unloading tolerance (0.005), 0.004 m/s of u_cr; measured 1.8e-4
-    # (3e-5 with the seed's smaller load fluctuation, which excites the bump stops less)
+    # at 300 km/h and 1.5e-4 at 400 km/h (3e-5 with the seed's smaller load fluctuation, which excites the
+    # bump stops less)
     np.testing.assert_allclose(peaks[0], peaks[1], atol=2e-4)
 
 
