@@ -86,7 +86,8 @@ class PointModel:
     """dQ/Q0 per running gear as a function of the (mean) wind speed, for one point and wind model.
 
     ``last`` keeps (wind speed, runs, results) of the latest transient evaluation (for the time
-    histories).
+    histories); ``instants`` the assessed instant (``WindModel.assessed_instant``) of every transient
+    evaluation by wind speed (for the search's same-branch test).
     """
 
     def __init__(self, case, vehicle_data, scenario, train_speed_ms: float, realisation: int = -1):
@@ -97,6 +98,7 @@ class PointModel:
                                 gear_positions_m=case.running_gear_positions_m, time_step_s=case.time_step_s,
                                 realisation=realisation)
         self.last = None
+        self.instants = {}
 
     @property
     def static(self) -> bool:
@@ -111,6 +113,8 @@ class PointModel:
             results = [self.case.transient(r.history, r.end_time_s) for r in runs]
             self.last = (wind_speed_ms, runs, results)
             values = self.wind.unloading(self.ctx, results)
+            self.instants[wind_speed_ms] = self.wind.assessed_instant(
+                self.scenario, [r.time_s for r in results], [filtered_unloading(r, self.scenario) for r in results])
         if not np.isfinite(values).all():
             raise SimulationError(f"the model returned a non-finite unloading at {wind_speed_ms} m/s")
         return values
@@ -124,8 +128,8 @@ def static_unloading(case: VehicleCase, ctx: PointContext, wind_speed_ms: float)
 
 
 def _estimated_bracket(case, vehicle_data, scenario, ctx: PointContext, a_q_ms2: float):
-    """Search bracket from the cheap static steady-wind critical speed (of this model, or of the five-mass
-    model of the same vehicle where this model has no static path)."""
+    """Search bracket from the cheap static steady-wind critical speed (of this model, or of
+    :data:`ESTIMATE_MODEL` for the same vehicle where this model has no static path)."""
     search = scenario.search
     if case.has_static_path:
         return _bracket_from(case, scenario, ctx)
@@ -203,6 +207,20 @@ class QuasiStaticGuess:
         return u, (self.unloading(u + h) - self.unloading(u - h)) / (2 * h)
 
 
+BRANCH_TIME_S = 0.25
+"""Two evaluations take their maximum at the same instant when the instants lie this close (half the
+period of the 2 Hz filter's cut-off)."""
+
+
+def same_branch(instants: dict, u_a: float, u_b: float) -> bool:
+    """True when the evaluations at u_a and u_b read their maximum in the same run, on the same running gear
+    and at the same instant (within :data:`BRANCH_TIME_S`): the unloading between them is then one peak's
+    smooth growth, not a switch between peaks (a kink, where a secant root's error bound fails)."""
+    a, b = instants.get(u_a), instants.get(u_b)
+    return (a is not None and b is not None and a.run == b.run and a.gear == b.gear
+            and abs(a.time_s - b.time_s) <= BRANCH_TIME_S)
+
+
 def _peaks(values: np.ndarray, start: int, separation: int, count: int) -> list:
     """Indices of the ``count`` largest values from ``start`` on, at least ``separation`` samples apart."""
     order = np.argsort(values[start:])[::-1] + start
@@ -258,7 +276,9 @@ def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_km
                 res = critical_wind_speed_from_guess(max_unloading, start[0], start[1], search.unloading_limit,
                                                      search.max_wind_speed_ms, search.wind_speed_tolerance_ms,
                                                      search.unloading_tolerance, search.max_evaluations,
-                                                     accept_secant_root=search.accept_secant_root)
+                                                     accept_secant_root=search.accept_secant_root,
+                                                     amplified_slope=True,
+                                                     same_branch=lambda a, b: same_branch(model.instants, a, b))
                 if res.interpolated_between is not None:   # per running gear, the same secant
                     u_a, u_b = res.interpolated_between
                     w = (res.wind_speed_ms - u_a) / (u_b - u_a)

@@ -49,8 +49,9 @@ class SearchSettings:
     accept_secant_root: bool = spec(
         "-", "with quasi_static_guess: accept the secant root of the last two runs without a confirming run when "
         "they bracket the limit, the latest is within unloading_tolerance and the interpolation error bound "
-        "2 |u - u_a| |u - u_b| / u is within wind_speed_tolerance_ms (about 2.1 instead of 2.7 runs per "
-        "stochastic point); false: the result is always a run's wind speed", True)
+        "2 |u - u_a| |u - u_b| / u is within wind_speed_tolerance_ms and both runs read their maximum at the same "
+        "run, running gear and instant (about 2.3 instead of 2.9 runs per stochastic point); false: the result "
+        "is always a run's wind speed", True)
     bracket_from_static_estimate: bool = spec(
         "-", "transient and unsteady runs: start from a bracket around the static steady-wind critical speed "
         "(a cheap estimate) instead of initial_bracket_ms", True)

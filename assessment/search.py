@@ -156,7 +156,8 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
                                    max_wind_speed_ms: float = 80.0, tolerance_ms: float = 0.01,
                                    unloading_tolerance: float = 0.005, max_evaluations: int = 60,
                                    secant_steps: int = 5, accept_secant_root: bool = False,
-                                   amplified_slope: bool = True) -> SearchResult:
+                                   amplified_slope: bool = False,
+                                   same_branch: Callable[[float, float], bool] | None = None) -> SearchResult:
     """Critical wind speed from a good first guess: a Newton step with an estimated slope, then secant steps.
 
     For an expensive model (a transient run per evaluation) a guess within a few per cent and an
@@ -184,9 +185,14 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
         model's amplification of the surrogate holds for the slope too.
     accept_secant_root : bool
         Also accept the secant root u* of the last two evaluations without evaluating it, when they
-        bracket the limit, the latest is within ``unloading_tolerance`` of it, and
-        :func:`secant_error_bound` is within ``tolerance_ms``: the run at u* would only confirm it (it
-        saves that run in most stochastic searches).
+        bracket the limit, the latest is within ``unloading_tolerance`` of it, :func:`secant_error_bound`
+        is within ``tolerance_ms``, and ``same_branch`` (if given) says both lie on one smooth branch of
+        the unloading: the run at u* would only confirm it (it saves that run in most stochastic
+        searches). The bound assumes a smooth unloading; a maximum that switches between peaks of the
+        time history has a kink, which ``same_branch`` is there to exclude.
+    same_branch : callable or None
+        ``same_branch(u_a, u_b)``: True when the evaluations at u_a and u_b take their maximum at the same
+        place (run, running gear, instant), so that the unloading between them is one smooth branch.
 
     Returns
     -------
@@ -220,7 +226,8 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
                 return SearchResult(u1, f1 + limit, STATUS_OK, "", len(f.history), tuple(f.history))
             root = u1 + step
             if (accept_secant_root and f0 * f1 < 0 and abs(f1) <= unloading_tolerance
-                    and secant_error_bound(root, u0, u1) <= tolerance_ms):
+                    and secant_error_bound(root, u0, u1) <= tolerance_ms
+                    and (same_branch is None or same_branch(u0, u1))):
                 bound = secant_error_bound(root, u0, u1)
                 return SearchResult(root, limit, STATUS_OK,
                                     f"secant root of the runs at {min(u0, u1):.3f} and {max(u0, u1):.3f} m/s, "

@@ -165,6 +165,8 @@ def _stage_law(stiffness, damping, offset, stage, maximum):
     vector the element hands over), exact to O(b theta^3 / 24) (0.1 um at a relative roll of 0.05 rad),
     and its force F adds the roll moment +-b F, the derivative of its potential: the stop acts exactly as
     a separate element at its own point would, to that order, and the law stays conservative.
+    The law carries its own copies of the stiffness, damping and offset: the element's parameters are not
+    read (set a stage's law again to change them).
     """
     k = [float(stiffness[i, i]) for i in range(6)]
     d = [float(damping[i, i]) for i in range(6)]

@@ -48,7 +48,7 @@ q = case.static_wheel_forces(loads / 2, loads / 2)  # [front, rear] x [windward,
 print("dQ/Q0 per running gear:", gear_unloading(q, case.static_wheel_loads))
 car = mbs.GetObject(h.car_body)["nodeNumber"]
 print("car body [x, y, z, roll, pitch, yaw]:", mbs.GetNodeOutput(car, exu.OutputVariableType.Coordinates))
-for name, items in h.springs.items():        # stage springs and bump stops (6D elements), both gears
+for name, items in h.springs.items():        # stage elements (6D, bump stops in their law), both gears
     print(name, [np.round(mbs.GetObjectOutput(i, exu.OutputVariableType.ForceLocal), 0) for i in items])
 print(mbs.Inspect(h.springs["secondary"][0]))  # what a stage spring can report
 

@@ -126,14 +126,33 @@ def test_a_secant_root_is_accepted_only_between_runs_on_both_sides_of_the_limit(
 
 def test_a_kinked_unloading_keeps_the_accepted_secant_root_within_the_tolerance():
     """The maximum over time switches peaks as the wind speed grows: the unloading is the maximum of
-    smooth branches, with a kink. Kinks at several places between the runs; every result within the
-    tolerance of the exact root."""
-    for kink in np.linspace(29.0, 31.0, 21):
-        def f(u, k=kink):
-            return max(0.9 * (u / 30.0) ** 2, 0.9 * (k / 30.0) ** 2 + 0.075 * (u - k))
+    smooth branches (exponents 1.3 and 1.9, the range of the five-mass runs), with a kink near the root.
+    A secant root across the kink can miss the root by more than the tolerance (it does here without the
+    branch test); with ``same_branch`` (which peak is the maximum at either run) a secant root is only
+    accepted on one branch, and every result lies within the tolerance of the exact root."""
+    worst = {True: 0.0, False: 0.0}
+    for kink in np.linspace(28.5, 31.5, 31):
+        scale = 0.9 * (kink / 30.0) ** 1.3 / (kink / 30.0) ** 1.9
+
+        def branches(u, c=scale):
+            return 0.9 * (u / 30.0) ** 1.3, c * (u / 30.0) ** 1.9
+
+        def f(u):
+            return max(branches(u))
+
+        def branch(u):
+            return int(np.argmax(branches(u)))
         exact = _root(f)
-        res = critical_wind_speed_from_guess(f, 31.0, 0.05, accept_secant_root=True)
-        assert res.ok and abs(res.wind_speed_ms - exact) < 0.01, (kink, res)
+        for guess_error in (-0.08, -0.04, 0.04, 0.08):
+            for slope_error in (0.6, 0.8, 1.25):
+                for check in (True, False):
+                    res = critical_wind_speed_from_guess(
+                        f, exact * (1 + guess_error), slope_error * 0.9 * 1.3 / 30.0, accept_secant_root=True,
+                        same_branch=(lambda a, b: branch(a) == branch(b)) if check else None)
+                    assert res.ok
+                    worst[check] = max(worst[check], abs(res.wind_speed_ms - exact))
+    assert worst[True] < 0.01
+    assert worst[False] > 0.01     # the failure the branch test prevents
 
 
 def test_the_first_step_scales_the_surrogate_slope_by_the_amplification():
