@@ -121,6 +121,11 @@ def check_resume_inputs(out: str | Path, inputs: Inputs) -> None:
         return
     if not isinstance(stored, dict) or "inputs_sha256" not in stored:
         return
+    version = stored.get("tool_version")
+    if isinstance(version, str) and version != TOOL_VERSION:
+        raise InputError(f"--resume {str(out)!r}: the run stored there was made by version {version} of the tool "
+                         f"(this is {TOOL_VERSION}), whose points this version computes anew; start a new run "
+                         "(--force in this folder, or another --out)")
     if stored["inputs_sha256"] != inputs_sha256(inputs):
         command = stored.get("command")
         told = f" (stored run: {' '.join(map(str, command))})" if isinstance(command, list) else ""
@@ -153,7 +158,7 @@ def mark_unfinished(out: str | Path, inputs: Inputs | None = None) -> None:
     the command line, so that ``--resume`` can check that it continues the same run."""
     record = {"tool": "crosswind-cwc", "complete": False, "status": "running or interrupted: continue with --resume"}
     if inputs is not None:
-        record.update(inputs_sha256=inputs_sha256(inputs), command=list(sys.argv))
+        record.update(inputs_sha256=inputs_sha256(inputs), command=list(sys.argv), tool_version=TOOL_VERSION)
     write_text_atomic(Path(out) / RUN_FILE, json.dumps(record, indent=2) + "\n")
 
 

@@ -242,3 +242,10 @@ def test_resume_with_other_inputs_is_refused_and_the_stored_run_kept(tmp_path, c
     # the same inputs resume (every point reused)
     assert run_cwc.main(SHORT + ["--resume", "--out", str(out)]) == 0
     assert json.loads((out / "run.json").read_text())["sweep"]["reused_points"] == 6
+    # a run stored by another version of the tool: refused with the versions named
+    stored = json.loads((out / "run.json").read_text())
+    (out / "run.json").write_text(json.dumps({**stored, "tool_version": "0.0.1"}))
+    capsys.readouterr()
+    assert run_cwc.main(SHORT + ["--resume", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "version 0.0.1" in err and "--force" in err and "Traceback" not in err
