@@ -190,8 +190,9 @@ class FiveMassCase(ExudynCase):
     """Within 1.5-3.4e-4 in dQ/Q0 of 5 ms with tight Newton tolerances (turbulent 110 s runs near the critical
     wind at 140-400 km/h; at most 0.006 m/s of u_cr; tests check 300 km/h)."""
     DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-3
-    """Within 5e-6 in dQ/Q0 of 1e-8 over turbulent 110 s runs (30x below the 20 ms step's error), about one
-    Newton iteration per step instead of two (0.85x the time of 1e-5; docs/benchmarks.md)."""
+    """Within 5e-6 in dQ/Q0 of 1e-8 over turbulent 110 s runs (30x below the 20 ms step's error); against 1e-5,
+    10 820 instead of 11 571 Newton iterations and 2 instead of 119 Jacobians in such a run, 0.88x the time
+    (docs/benchmarks.md)."""
 
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False):
         super().__init__(settings, self.DEFAULT_TIME_STEP_S)

@@ -69,7 +69,7 @@ def test_default_time_step_is_converged_for_turbulent_wind(speed_kmh, wind_ms, r
 @pytest.mark.validation
 @pytest.mark.parametrize("speed_kmh, wind_ms, realisation", [(140.0, 30.0, 0), (400.0, 19.0, 2)])
 def test_default_newton_tolerance_is_converged_for_turbulent_wind(speed_kmh, wind_ms, realisation):
-    """The five-mass model's default Newton relative tolerance (1e-3, about one iteration per step) against
+    """The five-mass model's default Newton relative tolerance (1e-3: fewer Jacobian updates than 1e-5) against
     1e-8 at the same step, near the critical wind speed: within 2e-5 in dQ/Q0, a tenth of the time-step
     criterion above (measured 5e-6 and 1e-6)."""
     vehicle, scenario = default_vehicle(), default_scenario()
