@@ -351,6 +351,13 @@ def _positive_float(text):
     return value
 
 
+def _new_folder_options(p, figure: str) -> None:
+    """--out (a new or empty folder), --force and --no-plot of the studies that write one folder of results."""
+    p.add_argument("--out", type=_path, required=True, help="output folder (new or empty; --force to reuse)")
+    p.add_argument("--force", action="store_true", help="write into a folder that holds files")
+    p.add_argument("--no-plot", action="store_true", help=f"do not write {figure}")
+
+
 def worst_angle_parser():
     """Options of ``run_cwc.py worst-angle``."""
     from assessment.studies.wind_angle import DEFAULT_ANGLE_TOLERANCE_DEG, DEFAULT_GRID_STEP_DEG, DEFAULT_RANGE_DEG
@@ -366,9 +373,7 @@ def worst_angle_parser():
                    help=f"largest grid spacing before the bounded search [deg] (default {DEFAULT_GRID_STEP_DEG:g})")
     p.add_argument("--angle-tolerance-deg", type=_positive_float, default=DEFAULT_ANGLE_TOLERANCE_DEG,
                    help=f"xatol of the bounded search [deg] (default {DEFAULT_ANGLE_TOLERANCE_DEG:g})")
-    p.add_argument("--out", type=_path, required=True, help="output folder (new or empty; --force to reuse)")
-    p.add_argument("--force", action="store_true", help="write into a folder that holds files")
-    p.add_argument("--no-plot", action="store_true", help="do not write worst_angle.png")
+    _new_folder_options(p, "worst_angle.png")
     return p
 
 
@@ -416,9 +421,7 @@ def optimise_parser():
     _input_options(p, aq_help="a_q values [m/s^2] (only those with a reference curve count)")
     p.add_argument("--reference", type=_path, action="append", help="reference curve YAML (repeatable; replaces "
                    "the scenario's)")
-    p.add_argument("--out", type=_path, required=True, help="output folder (new or empty; --force to reuse)")
-    p.add_argument("--force", action="store_true", help="write into a folder that holds files")
-    p.add_argument("--no-plot", action="store_true", help="do not write optimisation.png")
+    _new_folder_options(p, "optimisation.png")
     return p
 
 

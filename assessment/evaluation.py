@@ -86,8 +86,8 @@ class PointModel:
     """dQ/Q0 per running gear as a function of the (mean) wind speed, for one point and wind model.
 
     ``last`` keeps (wind speed, runs, results) of the latest transient evaluation (for the time
-    histories); ``instants`` the assessed instant (``WindModel.assessed_instant``) of every transient
-    evaluation by wind speed (for the search's same-branch test).
+    histories); ``places`` where each transient evaluation's maximum was read, (run, running gear,
+    time [s]) by wind speed (``WindModel.unloading_and_place``; for the search's same-branch test).
     """
 
     def __init__(self, case, vehicle_data, scenario, train_speed_ms: float, realisation: int = -1):
@@ -98,7 +98,7 @@ class PointModel:
                                 gear_positions_m=case.running_gear_positions_m, time_step_s=case.time_step_s,
                                 realisation=realisation)
         self.last = None
-        self.instants = {}
+        self.places = {}
 
     @property
     def static(self) -> bool:
@@ -112,9 +112,7 @@ class PointModel:
             runs = self.wind.runs(self.ctx, wind_speed_ms)
             results = [self.case.transient(r.history, r.end_time_s) for r in runs]
             self.last = (wind_speed_ms, runs, results)
-            values = self.wind.unloading(self.ctx, results)
-            self.instants[wind_speed_ms] = self.wind.assessed_instant(
-                self.scenario, [r.time_s for r in results], [filtered_unloading(r, self.scenario) for r in results])
+            values, self.places[wind_speed_ms] = self.wind.unloading_and_place(self.ctx, results)
         if not np.isfinite(values).all():
             raise SimulationError(f"the model returned a non-finite unloading at {wind_speed_ms} m/s")
         return values
@@ -212,13 +210,13 @@ BRANCH_TIME_S = 0.25
 period of the 2 Hz filter's cut-off)."""
 
 
-def same_branch(instants: dict, u_a: float, u_b: float) -> bool:
+def same_branch(places: dict, u_a: float, u_b: float) -> bool:
     """True when the evaluations at u_a and u_b read their maximum in the same run, on the same running gear
-    and at the same instant (within :data:`BRANCH_TIME_S`): the unloading between them is then one peak's
-    smooth growth, not a switch between peaks (a kink, where a secant root's error bound fails)."""
-    a, b = instants.get(u_a), instants.get(u_b)
-    return (a is not None and b is not None and a.run == b.run and a.gear == b.gear
-            and abs(a.time_s - b.time_s) <= BRANCH_TIME_S)
+    and at the same instant (within :data:`BRANCH_TIME_S`; ``places``: wind speed -> (run, gear, time)): the
+    unloading between them is then one peak's smooth growth, not a switch between peaks (a kink, where a
+    secant root's error bound fails)."""
+    a, b = places.get(u_a), places.get(u_b)
+    return (a is not None and b is not None and a[:2] == b[:2] and abs(a[2] - b[2]) <= BRANCH_TIME_S)
 
 
 def _peaks(values: np.ndarray, start: int, separation: int, count: int) -> list:
@@ -278,7 +276,7 @@ def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_km
                                                      search.unloading_tolerance, search.max_evaluations,
                                                      accept_secant_root=search.accept_secant_root,
                                                      amplified_slope=True,
-                                                     same_branch=lambda a, b: same_branch(model.instants, a, b))
+                                                     same_branch=lambda a, b: same_branch(model.places, a, b))
                 if res.interpolated_between is not None:   # per running gear, the same secant
                     u_a, u_b = res.interpolated_between
                     w = (res.wind_speed_ms - u_a) / (u_b - u_a)

@@ -175,17 +175,25 @@ class WindModel:
     def unloading(self, ctx: PointContext, results: Sequence[CaseResult]) -> np.ndarray:
         """dQ/Q0 per running gear from the runs' results: the maximum of the filtered unloading over time
         (from the assessment start) and runs."""
+        return self.unloading_and_place(ctx, results)[0]
+
+    def unloading_and_place(self, ctx: PointContext, results: Sequence[CaseResult]) -> tuple[np.ndarray, tuple]:
+        """:meth:`unloading` and where its largest value is read: (run, running gear, time [s]); one filter
+        pass for both (the search compares the places of two evaluations)."""
         s = ctx.scenario
-        per_gear = None
-        for r in results:
+        per_gear, place, best = None, None, -np.inf
+        for k, r in enumerate(results):
             u = _overturning_clipped(r)
-            peaks = np.array([filtered_maximum(r.time_s, u[:, g], s.filter,
-                                               start_time_s=s.unsteady.assessment_start_time_s).value
-                              for g in range(u.shape[1])])
+            maxima = [filtered_maximum(r.time_s, u[:, g], s.filter, start_time_s=s.unsteady.assessment_start_time_s)
+                      for g in range(u.shape[1])]
+            peaks = np.array([m.value for m in maxima])
+            g = int(np.argmax(peaks))
+            if peaks[g] > best:
+                best, place = peaks[g], (k, g, float(maxima[g].time_s))
             if r.overturned:    # the run ended with the windward wheels lifted off: dQ/Q0 = 1 there
                 peaks = _overturned_peaks(peaks, u)
             per_gear = peaks if per_gear is None else np.maximum(per_gear, peaks)
-        return per_gear
+        return per_gear, place
 
     def assessed_instant(self, scenario: Scenario, time_s: Sequence[np.ndarray],
                          filtered: Sequence[np.ndarray]) -> AssessedInstant:
@@ -234,6 +242,11 @@ class Steady(WindModel):
         history = steady_history(ctx.aerodynamics, ctx.train_speed_ms, wind_speed_ms, ctx.wind_angle_rad, t,
                                  solver.ramp_time_constant_s, **ctx.common())
         return [Run(history, np.full((len(ctx.gear_positions_m), t.size), wind_speed_ms), solver.end_time_s)]
+
+    def unloading_and_place(self, ctx: PointContext, results: Sequence[CaseResult]) -> tuple[np.ndarray, tuple]:
+        """:meth:`unloading` and its place: the run's end (the running gear with the larger value)."""
+        values = self.unloading(ctx, results)
+        return values, (0, int(np.argmax(values)), float(results[0].time_s[-1]))
 
     def unloading(self, ctx: PointContext, results: Sequence[CaseResult]) -> np.ndarray:
         """The settled end value of the filtered unloading of the ramped run.

@@ -45,6 +45,10 @@ def test_unsteady_models_mark_the_maximum_after_the_assessment_start(scenario):
     assert instant.time_s == pytest.approx(21.0, abs=0.3)         # the 2 Hz filter delays the peak a little
     assert filtered[instant.run][instant.sample, instant.gear] == instant.value
     assert instant.time_s >= s.unsteady.assessment_start_time_s
+    # the place the search compares (read in the same filter pass as the values) is this instant
+    values, place = model.unloading_and_place(context(s), runs)
+    np.testing.assert_array_equal(values, model.unloading(context(s), runs))
+    assert place[:2] == (instant.run, instant.gear) and place[2] == pytest.approx(instant.time_s, abs=1e-12)
 
 
 def test_steady_wind_marks_the_settled_end_not_the_ramp_overshoot(scenario):
@@ -58,6 +62,8 @@ def test_steady_wind_marks_the_settled_end_not_the_ramp_overshoot(scenario):
     filtered = [filtered_unloading(r, s)]
     instant = model.assessed_instant(s, [t], filtered)
     assert instant.value == pytest.approx(expected.max(), rel=1e-12)
+    values, place = model.unloading_and_place(context(s), [r])
+    assert place == (instant.run, instant.gear, instant.time_s)
     assert instant.gear == 0 and instant.sample == len(t) - 1
     assert filtered[0][:, 0].max() > instant.value + 0.02          # the overshoot is larger, and not marked
 

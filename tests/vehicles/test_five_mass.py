@@ -143,20 +143,24 @@ def _node_coordinates(mbs, body):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("wheelset_bodies", [False, True])
-def test_moment_balance_about_the_lee_rail_at_large_deflection(vehicle, solver, wheelset_bodies):
+@pytest.mark.parametrize("wheelset_bodies, vertical_gap", [(False, None), (True, None), (False, 0.005)])
+def test_moment_balance_about_the_lee_rail_at_large_deflection(vehicle, solver, wheelset_bodies, vertical_gap):
     """Whole-vehicle equilibrium in the deformed state: the windward wheel loads balance the moments of
     gravity (at the displaced centres of gravity, tilted by a_q) and of the wind about the lee rail.
 
     This holds only if every internal element is moment-consistent (a Cartesian spring between points
     that drift apart would add a spurious couple and hide the lateral shift of the car body's weight),
     and only if the wheel loads read from the primary stages of ground-fixed wheelsets (or from the
-    joints of wheelset bodies) are the rails' forces.
+    joints of wheelset bodies) are the rails' forces. With ``vertical_gap`` the secondary's vertical stops
+    (at +-b in the stage element's law) close 5 mm into compression, so they carry load too.
     """
     import exudyn as exu
     a_q = 0.6
     track = steady_loads(vehicle.aerodynamics, 250 / 3.6, 36.0, np.pi / 2)  # bump stops engaged
     m = vehicle.mechanics
+    if vertical_gap is not None:
+        stop = dataclasses.replace(m.secondary.vertical_bump_stop, clearance_negative=vertical_gap)
+        m = dataclasses.replace(m, secondary=dataclasses.replace(m.secondary, vertical_bump_stop=stop))
     with five_mass_case(m, a_q, "right", solver, wheelset_bodies=wheelset_bodies) as case:
         mbs, h = case.mbs, case.handles
         q = case.static_wheel_forces(track / 2, track / 2)
@@ -180,10 +184,17 @@ def test_moment_balance_about_the_lee_rail_at_large_deflection(vehicle, solver, 
                                     localPosition=[0, 0, -m.car_body.height_cog])
         moment += -((p[1] - lee_y) * track[2] - p[2] * track[1])
         moment += -track[3]
+        b_s = m.secondary.lateral_semi_spacing
+        vertical_stop_deflection = min(
+            mbs.GetObjectOutput(i, exu.OutputVariableType.DisplacementLocal)[2]
+            + side * b_s * mbs.GetObjectOutput(i, exu.OutputVariableType.Rotation)[0]
+            for i in h.springs["secondary"] for side in (1.0, -1.0))
         # the lateral stops' force from their characteristic at the secondary elements' lateral deflection
         stop_force = max(abs(bump_stop_force(mbs.GetObjectOutput(i, exu.OutputVariableType.DisplacementLocal)[1],
                                              m.secondary.lateral_bump_stop)) for i in h.springs["secondary"])
     assert car[1] > 0.1 and stop_force > 1e4  # the car body drifted to the lee side, into its lateral stops
+    if vertical_gap is not None:   # the lee-side vertical stop is in contact (deflection u_z -+ b theta_x)
+        assert vertical_stop_deflection < -vertical_gap
     # about the lee rail: b * Q_windward = -(overturning moment); tolerance 1e-5 of the restoring moment
     # m g b/2 (observed 7e-6: the static Newton tolerance)
     restoring = m.total_mass * G * b / 2
