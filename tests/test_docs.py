@@ -14,7 +14,7 @@ def test_interactive_session_example_runs():
     out = subprocess.run([sys.executable, "docs/examples/interactive_session.py"], cwd=ROOT, env=ENV,
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert "'degreeOfFreedom': 11" in out.stdout.replace("np.int64(11)", "11")
+    assert "'degreeOfFreedom': 17" in out.stdout.replace("np.int64(17)", "17")   # 11 + 6 bogie supports
     assert "dQ/Q0 per running gear" in out.stdout
     assert "lee      contact angle" in out.stdout and "contact figure:" in out.stdout   # the multibody part
 

@@ -181,8 +181,9 @@ class FiveMassCase(ExudynCase):
         Train speed (unused by this model), a_q, wind side, solver settings, g.
     symbolic : bool
         Symbolic (fast) or Python bump-stop user functions.
-    wheelset_bodies : bool
-        Wheelsets as bodies held by joints (the check path of ``five_mass.build``) instead of track frames.
+    wheelset_bodies, separate_anti_roll_bars : bool
+        The check paths of ``five_mass.build``: wheelsets as bodies held by joints (and bogies held by
+        constraints) instead of track frames; anti-roll bars as elements of their own.
     """
 
     has_static_path = True
@@ -194,11 +195,13 @@ class FiveMassCase(ExudynCase):
     10 820 instead of 11 571 Newton iterations and 2 instead of 119 Jacobians in such a run, 0.88x the time
     (docs/benchmarks.md)."""
 
-    def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False):
+    def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False,
+                 separate_anti_roll_bars: bool = False):
         super().__init__(settings, self.DEFAULT_TIME_STEP_S)
         mech = vehicle.mechanics
         self.handles = five_mass.build(self.mbs, mech, gravity=self.gravity, symbolic=symbolic,
-                                       wheelset_bodies=wheelset_bodies)
+                                       wheelset_bodies=wheelset_bodies,
+                                       separate_anti_roll_bars=separate_anti_roll_bars)
         self.running_gear_positions_m = tuple(float(x) for x in self.handles.bogie_x)
         h = self.handles
         if wheelset_bodies:   # the joint reactions

@@ -39,7 +39,7 @@ def hinge_terms(deflection: Sequence[float], force: Sequence[float]) -> list[tup
     return terms
 
 
-def bump_stop_force(x: Any, stop: BumpStop, maximum: Callable = max) -> Any:
+def bump_stop_force(x: Any, stop: BumpStop, maximum: Callable = max, select: Callable | None = None) -> Any:
     """Force of a bump stop at relative displacement x, with the sign of a spring force (like k*x).
 
     Parameters
@@ -50,6 +50,11 @@ def bump_stop_force(x: Any, stop: BumpStop, maximum: Callable = max) -> Any:
         Gaps and characteristic.
     maximum : callable
         ``max`` for floats, ``exudyn.symbolic.max`` when recording a symbolic user function.
+    select : callable, optional
+        ``select(condition, if_true, if_false)``: when given, each direction's sum of hinges is evaluated
+        only beyond its gap (``exudyn.symbolic.IfThenElse`` in a symbolic user function, which then skips
+        the hinges while the stop is open: half the cost of the law's evaluation, see docs/benchmarks.md).
+        The value is the same: every hinge of a direction is zero up to its gap.
 
     Returns
     -------
@@ -58,10 +63,17 @@ def bump_stop_force(x: Any, stop: BumpStop, maximum: Callable = max) -> Any:
     """
     terms = hinge_terms(stop.deflection, stop.force)
     total = 0.0
-    if stop.clearance_positive is not None:
+    for clearance, sign in ((stop.clearance_positive, 1.0), (stop.clearance_negative, -1.0)):
+        if clearance is None:
+            continue
+        beyond = sign * x - clearance          # deflection beyond contact (> 0 in contact)
+        part = 0.0
         for d, c in terms:
-            total = total + c * maximum(x - stop.clearance_positive - d, 0.0)
-    if stop.clearance_negative is not None:
-        for d, c in terms:
-            total = total - c * maximum(-x - stop.clearance_negative - d, 0.0)
+            part = part + c * maximum(beyond - d, 0.0)
+        total = total + sign * (part if select is None else select(beyond > 0.0, part, 0.0))
     return total
+
+
+def float_select(condition: Any, if_true: Any, if_false: Any) -> Any:
+    """The ``select`` of :func:`bump_stop_force` for floats (the twin of ``exudyn.symbolic.IfThenElse``)."""
+    return if_true if condition else if_false

@@ -5,9 +5,16 @@ freedom: lateral, vertical and roll of both bogies and the car body, plus car-bo
 wheelsets do not move, so they are frames fixed to the ground: each primary stage connects the track to
 its bogie, and the wheel-rail forces Q of the two wheels of a wheelset (the Q_ij of the seed) follow from
 the equilibrium of the fixed wheelset under its primary stage's force and moment and its own weight
-(:func:`rail_wrench`). ``build(..., wheelset_bodies=True)`` builds the wheelsets as rigid bodies held by
-rigid joints instead and reads Q from the joint reactions: the same model with 12 more coordinates and
-12 constraints, kept as the independent check of the force path (tests).
+(:func:`rail_wrench`). The bogie's longitudinal, pitch and yaw motion, which the model holds, are held by
+stiff springs in the same primary element (:data:`BOGIE_SUPPORT_FREQUENCY_HZ`) rather than by constraints,
+and the anti-roll bar is part of the secondary element's roll stiffness: fewer items and no algebraic
+equations per bogie (with the bump-stop law of :func:`_stage_law`, 0.6x the time of a run; docs/benchmarks.md).
+
+Two options build parts of the model element by element instead, as the independent checks of the default
+structure (tests): ``wheelset_bodies=True`` builds the wheelsets as rigid bodies held by rigid joints (Q from
+the joint reactions) and holds the bogies by coordinate constraints, the same model with 12 more
+coordinates and 18 constraints (static, transient and modal agreement); ``separate_anti_roll_bars=True``
+makes each anti-roll bar a torsional element of its own (equal to second order in the rotations).
 
 Frame: x along the track (direction of travel) from the middle of the car, y to the left, z up from
 rail level. Each suspension stage of a running gear is one 6D spring-damper at the running-gear centre
@@ -26,11 +33,20 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import LoadMassProportional, MarkerBodyMass
 from exudyn.rigidBodyUtilities import RigidBodyInertia
 
-from vehicles.characteristics import bump_stop_force
+from vehicles.characteristics import bump_stop_force, float_select
 from vehicles.loading import resultant_loads
 from vehicles.records import VehicleMechanics
 
 RUNNING_GEARS = ("front", "rear")
+
+BOGIE_SUPPORT_FREQUENCY_HZ = 30.0
+"""Natural frequency of each held bogie motion (x, pitch, yaw) on its support springs [Hz]: k = m (2 pi f)^2
+with the bogie's mass or moment of inertia; 2.4x the highest mode of the default coach's five-mass model
+(12.6 Hz, bogie bounce) and 15x the 2 Hz filter's cut-off. These motions carry almost no load (the secondary
+stage has no longitudinal, pitch or yaw stiffness), so the supports deflect by nanometres: the wheel loads
+agree with those of the constrained model to 3e-8 of Q0, its eigenfrequencies to 2e-6 (tests)."""
+BOGIE_SUPPORT_DAMPING_RATIO = 0.1
+"""Damping ratio of those support springs (the generalized-alpha method damps them numerically as well)."""
 
 
 @dataclass
@@ -47,6 +63,8 @@ class FiveMassHandles:
     """Stage name -> its element per running gear (front, rear); ``springs["primary"][i]`` carries the
     wheel loads of running gear i when the wheelsets are ground-fixed."""
     anti_roll_bars: list = field(default_factory=list)
+    """Torsional anti-roll-bar elements (``separate_anti_roll_bars=True`` only; otherwise the bar is part of
+    the secondary element's roll stiffness and damping)."""
     gravity_loads: list = field(default_factory=list)
     force_load: int = -1
     torque_load: int = -1
@@ -91,7 +109,7 @@ def _preloads(mech, gravity):
 
 
 def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, symbolic: bool = True,
-          wheelset_bodies: bool = False) -> FiveMassHandles:
+          wheelset_bodies: bool = False, separate_anti_roll_bars: bool = False) -> FiveMassHandles:
     """Add the five-mass model to ``mbs`` and return its handles.
 
     Parameters
@@ -106,8 +124,12 @@ def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, sy
         Bump stops as symbolic user functions (fast) or Python user functions (for checks).
     wheelset_bodies : bool
         False (default): the wheelsets are frames fixed to the track, Q from the primary stages
-        (:func:`rail_wrench`). True: rigid wheelset bodies held by rigid joints, Q from the joint
-        reactions (the check path; the same results at 1.3x the cost of a run).
+        (:func:`rail_wrench`), the bogies held by the primary elements' support springs. True: rigid
+        wheelset bodies held by rigid joints, Q from the joint reactions, the bogies held by coordinate
+        constraints (the check path).
+    separate_anti_roll_bars : bool
+        False (default): each anti-roll bar's torsional stiffness and damping are part of its secondary
+        element's roll stiffness and damping. True: a torsional element per bar (the check path).
 
     Returns
     -------
@@ -136,15 +158,23 @@ def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, sy
         else:
             ws, ws_pos = ground, np.zeros(3)   # ground-fixed: the element's first marker is a track point
         bogie = _body(mbs, mech.bogie.mass, mech.bogie.inertia, bogie_pos)
-        _fix(mbs, bogie, [0, 4, 5])
         handles.bogies.append(bogie)
         handles.primary_points.append(np.array([x, 0.0, pri.height]))
-        _stage(mbs, handles, "primary", pri, (ws, bogie), (ws_pos, bogie_pos), x, p_pre, symbolic)
-        _stage(mbs, handles, "secondary", sec, (bogie, car), (bogie_pos, car_pos), x, s_pre, symbolic)
+        if wheelset_bodies:   # the check path: the bogie's held motions by constraints
+            _fix(mbs, bogie, [0, 4, 5])
+            held = None
+        else:
+            held = _bogie_supports(mech.bogie)
         arb = mech.anti_roll_bar
-        handles.anti_roll_bars.append(mbs.CreateTorsionalSpringDamper(
-            itemNumbers=[bogie, car], position=[x, 0.0, sec.height], axis=[1, 0, 0],
-            stiffness=arb.torsional_stiffness, damping=arb.torsional_damping))
+        roll = np.zeros((2, 6))
+        if not separate_anti_roll_bars:   # the bar as roll stiffness and damping of the secondary element
+            roll[:, 3] = arb.torsional_stiffness, arb.torsional_damping
+        _stage(mbs, handles, "primary", pri, (ws, bogie), (ws_pos, bogie_pos), x, p_pre, symbolic, extra=held)
+        _stage(mbs, handles, "secondary", sec, (bogie, car), (bogie_pos, car_pos), x, s_pre, symbolic, extra=roll)
+        if separate_anti_roll_bars:
+            handles.anti_roll_bars.append(mbs.CreateTorsionalSpringDamper(
+                itemNumbers=[bogie, car], position=[x, 0.0, sec.height], axis=[1, 0, 0],
+                stiffness=arb.torsional_stiffness, damping=arb.torsional_damping))
     # the half-car loads are applied as their resultant at the rail-level point below the car's middle
     # (one force, one torque: equivalent for the rigid car body, and half the per-step load updates)
     handles.force_load = mbs.CreateForce(itemNumber=car, loadVector=[0.0, 0.0, 0.0], localPosition=[0.0, 0.0, -h_car])
@@ -156,7 +186,26 @@ def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, sy
     return handles
 
 
-def _stage_law(stiffness, damping, offset, stage, maximum):
+def _bogie_supports(bogie) -> np.ndarray:
+    """Stiffness and damping (2 x 6, element coordinates x, y, z, roll, pitch, yaw) of the springs that hold
+    a bogie's x, pitch and yaw (:data:`BOGIE_SUPPORT_FREQUENCY_HZ`)."""
+    omega = 2 * np.pi * BOGIE_SUPPORT_FREQUENCY_HZ
+    out = np.zeros((2, 6))
+    for i, inertia in ((0, bogie.mass), (4, bogie.inertia[1]), (5, bogie.inertia[2])):
+        out[0, i] = inertia * omega ** 2
+        out[1, i] = 2 * BOGIE_SUPPORT_DAMPING_RATIO * inertia * omega
+    return out
+
+
+def symbolic_select(condition, if_true, if_false):
+    """``select`` of ``characteristics.bump_stop_force`` in a symbolic user function: Exudyn's IfThenElse,
+    which evaluates only the branch taken."""
+    esym = exu.symbolic
+    real = (lambda v: v if isinstance(v, esym.Real) else esym.Real(float(v)))
+    return esym.IfThenElse(condition, real(if_true), real(if_false))
+
+
+def _stage_law(stiffness, damping, offset, stage, maximum, select=None):
     """User function of a stage element with bump stops: its linear 6D law plus the stops' forces.
 
     The lateral stop sits at the running-gear centre, the element's own point: its deflection is the
@@ -166,7 +215,8 @@ def _stage_law(stiffness, damping, offset, stage, maximum):
     and its force F adds the roll moment +-b F, the derivative of its potential: the stop acts exactly as
     a separate element at its own point would, to that order, and the law stays conservative.
     The law carries its own copies of the stiffness, damping and offset: the element's parameters are not
-    read (set a stage's law again to change them).
+    read (set a stage's law again to change them). Terms with a zero coefficient are left out, and with
+    ``select`` each stop's hinges are evaluated only beyond its gap (the symbolic law then costs half).
     """
     k = [float(stiffness[i, i]) for i in range(6)]
     d = [float(damping[i, i]) for i in range(6)]
@@ -177,33 +227,41 @@ def _stage_law(stiffness, damping, offset, stage, maximum):
             rotJ0, rotJ1, offset_):
         q = [displacement[0], displacement[1], displacement[2], rotation[0], rotation[1], rotation[2]]
         v = [velocity[0], velocity[1], velocity[2], angularVelocity[0], angularVelocity[1], angularVelocity[2]]
-        f = [k[i] * (q[i] - off[i]) + d[i] * v[i] for i in range(6)]
+        f = [0.0] * 6
+        for i in range(6):
+            if k[i] != 0.0:
+                f[i] = f[i] + k[i] * (q[i] - off[i])
+            if d[i] != 0.0:
+                f[i] = f[i] + d[i] * v[i]
         if vertical is not None:
             for side in (1.0, -1.0):
-                force = bump_stop_force(displacement[2] + side * b * rotation[0], vertical, maximum)
+                force = bump_stop_force(displacement[2] + side * b * rotation[0], vertical, maximum, select)
                 f[2] = f[2] + force
                 f[3] = f[3] + side * b * force
         if lateral is not None:
-            f[1] = f[1] + bump_stop_force(displacement[1], lateral, maximum)
+            f[1] = f[1] + bump_stop_force(displacement[1], lateral, maximum, select)
         return f
     return law
 
 
-def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic):
+def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic, extra=None):
     """One stage of one running gear: a lumped 6D spring-damper at the running-gear centre.
 
     The left and right elements (``elements_per_side`` each, at +-lateral_semi_spacing) are lumped into
     lateral, vertical and roll stiffness of one RigidBodySpringDamper in the intrinsic (mid-point)
     formulation, which applies force and moment consistently to both bodies, so that the lateral shift
     of the car body's weight reaches the wheels (a Cartesian spring between points that drift apart
-    would add a spurious couple). A stage with bump stops gets them in the element's law
-    (:func:`_stage_law`, one user function per element: 1.2x faster than one element per stop).
+    would add a spurious couple). ``extra`` (2 x 6: stiffness and damping per element coordinate) is added
+    to the lumped diagonal: the bogie supports in the primary element, the anti-roll bar's roll stiffness in
+    the secondary one. A stage with bump stops gets them in the element's law (:func:`_stage_law`, one user
+    function per element: 1.2x faster than one element per stop).
     """
     n, b = stage.elements_per_side, stage.lateral_semi_spacing
     k_y, k_z = 2 * n * stage.lateral.stiffness, 2 * n * stage.vertical.stiffness
     d_y, d_z = 2 * n * stage.lateral.damping, 2 * n * stage.vertical.damping
-    stiffness = np.diag([0.0, k_y, k_z, k_z * b * b, 0.0, 0.0])  # per running gear, both sides
-    damping = np.diag([0.0, d_y, d_z, d_z * b * b, 0.0, 0.0])
+    extra = np.zeros((2, 6)) if extra is None else np.asarray(extra, dtype=float)
+    stiffness = np.diag([0.0, k_y, k_z, k_z * b * b, 0.0, 0.0] + extra[0])  # per running gear, both sides
+    damping = np.diag([0.0, d_y, d_z, d_z * b * b, 0.0, 0.0] + extra[1])
     offset = [0.0, 0.0, 2 * preload / k_z, 0.0, 0.0, 0.0]
     point = np.array([x, 0.0, stage.height])
     item = mbs.CreateRigidBodySpringDamper(
@@ -214,10 +272,10 @@ def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic):
     if stage.vertical_bump_stop is None and stage.lateral_bump_stop is None:
         return
     if symbolic:
-        law = CreateSymbolicUserFunction(mbs, _stage_law(stiffness, damping, offset, stage, exu.symbolic.max),
-                                         "springForceTorqueUserFunction", item)
+        law = CreateSymbolicUserFunction(mbs, _stage_law(stiffness, damping, offset, stage, exu.symbolic.max,
+                                                         symbolic_select), "springForceTorqueUserFunction", item)
     else:
-        law = _stage_law(stiffness, damping, offset, stage, max)
+        law = _stage_law(stiffness, damping, offset, stage, max, float_select)
     mbs.SetObjectParameter(item, "springForceTorqueUserFunction", law)
     handles.user_functions.append(law)
 

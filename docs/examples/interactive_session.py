@@ -40,7 +40,7 @@ settings = CaseSettings(train_speed_ms=300 / 3.6, a_q_ms2=0.5, wind_side="right"
 case = open_case("five_mass", vehicle, settings)   # the model contract (vehicles/contract.py)
 mbs, h = case.mbs, case.handles              # the Exudyn system and the item numbers of the model
 print(mbs)                                   # counts of nodes, objects, markers, loads, sensors
-print(mbs.ComputeSystemDegreeOfFreedom())    # 11 DOF
+print(mbs.ComputeSystemDegreeOfFreedom())    # 17: the model's 11 and each bogie's x, pitch, yaw on stiff supports
 print("Q0 [N] (front/rear x windward/lee):\n", case.static_wheel_loads)
 
 loads = steady_loads(vehicle.aerodynamics, 300 / 3.6, 30.0, np.pi / 2)   # Fx, Fy, Fz, Mx, My, Mz [N, N m]

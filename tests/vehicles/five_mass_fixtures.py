@@ -27,14 +27,15 @@ def with_mechanics(vehicle, mech):
 
 
 def five_mass_case(mech=None, a_q_ms2=0.0, wind_side="right", solver=None, gravity=9.81, symbolic=True,
-                   train_speed_ms=300 / 3.6, wheelset_bodies=False):
+                   train_speed_ms=300 / 3.6, wheelset_bodies=False, separate_anti_roll_bars=False):
     """A FiveMassCase of the default vehicle, or of it with the mechanics ``mech``."""
     vehicle = default_vehicle()
     if mech is not None:
         vehicle = with_mechanics(vehicle, mech)
     settings = CaseSettings(train_speed_ms=train_speed_ms, a_q_ms2=a_q_ms2, wind_side=wind_side,
                             solver=solver or SolverSettings(), gravity=gravity)
-    return FiveMassCase(vehicle, settings, symbolic=symbolic, wheelset_bodies=wheelset_bodies)
+    return FiveMassCase(vehicle, settings, symbolic=symbolic, wheelset_bodies=wheelset_bodies,
+                        separate_anti_roll_bars=separate_anti_roll_bars)
 
 
 def unloading_under(case, front, rear):

@@ -23,12 +23,38 @@ def solver():
 
 
 @pytest.mark.parametrize("reaction_height", [None, 1.05])
-def test_eleven_degrees_of_freedom(vehicle, solver, reaction_height):
+def test_eleven_degrees_of_freedom_and_stiff_bogie_supports(vehicle, solver, reaction_height, monkeypatch):
+    """The check path (wheelset bodies, bogies held by constraints) has exactly the 11 DOF of the five-mass
+    model. The default holds each bogie's x, pitch and yaw by support springs instead: 17 DOF, whose 11
+    lowest eigenfrequencies are the check path's and whose 6 support modes lie near
+    BOGIE_SUPPORT_FREQUENCY_HZ (x exactly at it; pitch and yaw split by the supports' offset from the
+    bogie's centre of gravity), above every mode of the vehicle.
+
+    The vehicle's modes shift only through the supports' compliance: the shift must fall with their
+    stiffness (at twice the frequency to at most a third), and at the default stay below 1e-4 (observed
+    2e-6; a modal test of a vehicle resolves about 1e-2)."""
+    from vehicles import five_mass
     mech = dataclasses.replace(vehicle.mechanics, drag_reaction_height=reaction_height)
-    with five_mass_case(mech, 0.0, "right", solver) as case:
-        dof = case.mbs.ComputeSystemDegreeOfFreedom()
-    assert dof["degreeOfFreedom"] == 11
-    assert dof["redundantConstraints"] == 0
+
+    def frequencies(bodies):
+        with five_mass_case(mech, 0.0, "right", solver, wheelset_bodies=bodies) as case:
+            dof = case.mbs.ComputeSystemDegreeOfFreedom()
+            assert dof["redundantConstraints"] == 0
+            assert dof["degreeOfFreedom"] == (11 if bodies else 17)
+            ev, _ = case.mbs.ComputeODE2Eigenvalues(ignoreAlgebraicEquations=False)
+        return np.sort(np.sqrt(np.abs(ev))) / (2 * np.pi)
+    constrained = frequencies(True)
+    default = frequencies(False)
+    support = five_mass.BOGIE_SUPPORT_FREQUENCY_HZ
+    vehicle_modes, supports = default[:11], default[11:]
+    assert np.min(np.abs(supports - support)) < 1e-6 * support   # the x modes
+    assert np.all(np.abs(supports / support - 1) < 0.15)
+    assert supports.min() > 2 * vehicle_modes.max()
+    shift = np.abs(vehicle_modes / constrained - 1).max()
+    monkeypatch.setattr(five_mass, "BOGIE_SUPPORT_FREQUENCY_HZ", 2 * support)
+    stiffer = np.abs(frequencies(False)[:11] / constrained - 1).max()
+    assert shift < 1e-4
+    assert stiffer < shift / 3
 
 
 def test_static_wheel_loads_sum_to_weight_and_follow_mass_distribution(vehicle, solver):
@@ -290,23 +316,35 @@ def test_a_spurious_static_root_is_not_taken_for_the_equilibrium(vehicle, solver
 
 
 @pytest.mark.validation
-def test_ground_fixed_wheelsets_equal_wheelset_bodies_with_joint_reactions(vehicle, solver):
-    """The wheel loads from the primary stages of ground-fixed wheelsets (five_mass.rail_wrench) against
-    the second force path: wheelset bodies held by rigid joints, Q from the joint reactions. Static
-    (bump stops engaged, a_q of both signs) and transient (turbulent wind, 110 s). Static to 1e-9 of Q0
-    (the static Newton tolerance 1e-10 of the residual); transient to 1e-5 in dQ/Q0, a Newton relative
-    tolerance of 1e-5 acting on differently sized systems (observed 2e-6; with the five-mass default 1e-3
-    the 49 unknowns of the body path converge to 7e-5 only, the 25 of the default path to 5e-6)."""
+def test_ground_fixed_wheelsets_equal_wheelset_bodies_with_joint_reactions(vehicle, solver, monkeypatch):
+    """The default structure (ground-fixed wheelsets, Q from the primary stages by five_mass.rail_wrench,
+    bogies on stiff supports) against the check path: wheelset bodies held by rigid joints, Q from the
+    joint reactions, bogies held by constraints. Static (bump stops engaged, a_q of both signs) and
+    transient (turbulent wind, 110 s).
+
+    Static: the supports' compliance is the only difference. It falls with their stiffness, i.e. with
+    BOGIE_SUPPORT_FREQUENCY_HZ squared: at twice the frequency the difference must be at most a third
+    (4x smaller but for the 1e-10 static Newton tolerance), and at the default it must stay below 1e-7 of
+    Q0 (observed 3e-8). Transient to 1e-5 in dQ/Q0, a Newton relative tolerance of 1e-5 acting on
+    differently sized systems (observed 2e-6)."""
     from assessment.evaluation import PointModel
-    q = {}
-    for bodies in (False, True):
-        for a_q, speed, u in ((0.6, 250, 36.0), (-0.5, 120, 31.0), (0.0, 300, 25.0)):
-            track = steady_loads(vehicle.aerodynamics, speed / 3.6, u, np.pi / 2)
-            with five_mass_case(None, a_q, "right", solver, wheelset_bodies=bodies) as case:
-                q[bodies, a_q] = case.static_wheel_forces(track / 2, track / 2)
-                q0 = case.static_wheel_loads
-    for a_q in (0.6, -0.5, 0.0):
-        np.testing.assert_allclose(q[False, a_q], q[True, a_q], atol=1e-9 * q0.max())
+    from vehicles import five_mass
+    cases = ((0.6, 250, 36.0), (-0.5, 120, 31.0), (0.0, 300, 25.0))
+    difference = {}
+    for frequency in (five_mass.BOGIE_SUPPORT_FREQUENCY_HZ, 2 * five_mass.BOGIE_SUPPORT_FREQUENCY_HZ):
+        monkeypatch.setattr(five_mass, "BOGIE_SUPPORT_FREQUENCY_HZ", frequency)
+        q = {}
+        for bodies in (False, True):
+            for a_q, speed, u in cases:
+                track = steady_loads(vehicle.aerodynamics, speed / 3.6, u, np.pi / 2)
+                with five_mass_case(None, a_q, "right", solver, wheelset_bodies=bodies) as case:
+                    q[bodies, a_q] = case.static_wheel_forces(track / 2, track / 2)
+                    q0 = case.static_wheel_loads.max()
+        difference[frequency] = max(np.abs(q[False, a_q] - q[True, a_q]).max() for a_q, _, _ in cases) / q0
+        monkeypatch.undo()
+    default, stiffer = difference.values()
+    assert default < 1e-7
+    assert stiffer < default / 3
     scenario = default_scenario()
     scenario = dataclasses.replace(scenario, wind_model="stochastic", solver=dataclasses.replace(
         scenario.solver, method="transient", newton_relative_tolerance=1e-5))
@@ -316,3 +354,29 @@ def test_ground_fixed_wheelsets_equal_wheelset_bodies_with_joint_reactions(vehic
             peaks.append(PointModel(case, vehicle, scenario, 300 / 3.6, realisation=1)(22.3))
     assert peaks[0].max() > 0.8       # near the critical point, the lateral bump stops engaged
     np.testing.assert_allclose(peaks[0], peaks[1], atol=1e-5)
+
+
+@pytest.mark.validation
+def test_anti_roll_bar_in_the_secondary_element_equals_a_torsional_element(vehicle, solver):
+    """The anti-roll bar as roll stiffness and damping of the secondary element (default) against a
+    torsional element of its own (``separate_anti_roll_bars``). The two measure the relative roll of car
+    body and bogie differently at second order in the rotations: the roll component of the intrinsic
+    element's rotation vector against the torsional element's angle about its axis, which differ by at
+    most |theta_x| (|theta_y| + |theta_z|) for the relative rotation theta. The wheel loads must agree
+    within the moment k_arb |theta_x| (|theta_y| + |theta_z|) over b/2 per running gear, taken from the
+    state (bump stops engaged, car body rolled by 0.03-0.08 rad)."""
+    import exudyn as exu
+    m = vehicle.mechanics
+    for a_q, speed, u in ((0.6, 250, 36.0), (-0.5, 120, 31.0), (0.0, 300, 25.0)):
+        track = steady_loads(vehicle.aerodynamics, speed / 3.6, u, np.pi / 2)
+        q = {}
+        for separate in (False, True):
+            with five_mass_case(None, a_q, "right", solver, separate_anti_roll_bars=separate) as case:
+                q[separate] = case.static_wheel_forces(track / 2, track / 2)
+                assert len(case.handles.anti_roll_bars) == (2 if separate else 0)
+                if not separate:
+                    theta = np.array([case.mbs.GetObjectOutput(i, exu.OutputVariableType.Rotation)
+                                      for i in case.handles.springs["secondary"]])
+        assert np.abs(theta[:, 0]).min() > 0.01          # the bars are twisted
+        bound = m.anti_roll_bar.torsional_stiffness * np.max(np.abs(theta[:, 0]) * np.abs(theta[:, 1:]).sum(axis=1))
+        assert np.abs(q[False] - q[True]).max() <= bound / (0.5 * m.contact_distance)

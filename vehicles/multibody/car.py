@@ -46,7 +46,8 @@ from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerNo
 from exudyn.rigidBodyUtilities import RigidBodyInertia
 from scipy.optimize import brentq
 
-from vehicles.characteristics import bump_stop_force
+from vehicles.characteristics import bump_stop_force, float_select
+from vehicles.five_mass import symbolic_select
 from vehicles.loading import resultant_loads
 from vehicles.wheel_rail.element import add_vehicle_contact
 from vehicles.wheel_rail.fast import ElementParameters, make_evaluator
@@ -304,7 +305,7 @@ def _shared(stop, n):
     return dataclasses.replace(stop, force=tuple(f / n for f in stop.force))
 
 
-def _stops_uf(lateral, vertical, b, maximum):
+def _stops_uf(lateral, vertical, b, maximum, select=None):
     """Force of all bump stops of one stage element, as a 6D spring-damper user function.
 
     The lateral stop acts at the element's point (as in the five-mass model); the vertical stops at
@@ -316,10 +317,10 @@ def _stops_uf(lateral, vertical, b, maximum):
            rotJ0, rotJ1, offset):
         force = [0.0] * 6
         if lateral is not None:
-            force[1] = bump_stop_force(displacement[1], lateral, maximum)
+            force[1] = bump_stop_force(displacement[1], lateral, maximum, select)
         if vertical is not None:
             for side in (1.0, -1.0):
-                f = bump_stop_force(displacement[2] + side * b * rotation[0], vertical, maximum)
+                f = bump_stop_force(displacement[2] + side * b * rotation[0], vertical, maximum, select)
                 force[2] = force[2] + f
                 force[3] = force[3] + side * b * f
         return force
@@ -337,10 +338,10 @@ def _stops(mbs, h, name, st, bodies, positions, x, height, share, symbolic):
         stiffness=np.zeros((6, 6)), damping=np.zeros((6, 6)), useIntrinsicFormulation=True, show=False)
     b = st.lateral_semi_spacing
     if symbolic:
-        uf = CreateSymbolicUserFunction(mbs, _stops_uf(lateral, vertical, b, exu.symbolic.max),
+        uf = CreateSymbolicUserFunction(mbs, _stops_uf(lateral, vertical, b, exu.symbolic.max, symbolic_select),
                                         "springForceTorqueUserFunction", item)
     else:
-        uf = _stops_uf(lateral, vertical, b, max)
+        uf = _stops_uf(lateral, vertical, b, max, float_select)
     mbs.SetObjectParameter(item, "springForceTorqueUserFunction", uf)
     h.user_functions.append(uf)
     h.springs.setdefault(f"{name}_bump_stops", []).append(item)
