@@ -188,7 +188,42 @@ class QuasiStaticGuess:
         return worst
 
     def guess(self, search) -> tuple[float, float] | None:
-        """(u_qs, dS/du at u_qs) [m/s, 1/(m/s)], or None when S does not reach the limit."""
+        """(u_qs, dS/du at u_qs) [m/s, 1/(m/s)], or None when S does not reach the limit.
+
+        S grows about like a power of u, so the root is sought on log S over log u: from the middle of the
+        wind model's bracket around the steady-wind static root (microseconds per solve, no synthesis),
+        a first step with S ~ u^2 (the loads of eq. (1)-(2)), then secant steps; the slope at the root is
+        p S / u with the secant's exponent p. 3-4 evaluations of S where a bracketed search needed five
+        or six; a secant that does not converge hands over to the bracketed search."""
+        found = self._power_law_root(search)
+        return found if found is not None else self._bracketed_guess(search)
+
+    def _power_law_root(self, search):
+        limit, tolerance = search.unloading_limit, QS_TOLERANCE_MS
+        steady = critical_wind_speed(lambda u: float(np.max(static_unloading(self.case, self.ctx, u))), limit,
+                                     search.initial_bracket_ms, search.max_wind_speed_ms, 0.02, 1.0,
+                                     search.max_evaluations)
+        if not math.isfinite(steady.wind_speed_ms):
+            return None
+        u = float(np.mean(wind_model(self.ctx.scenario.wind_model).bracket(self.ctx.scenario,
+                                                                            steady.wind_speed_ms)))
+        value, exponent = self.unloading(u), 2.0
+        for _ in range(QS_SECANT_STEPS):
+            if not (math.isfinite(value) and value > 0.0):
+                return None
+            step = (limit / value) ** (1.0 / exponent)
+            u_next = min(u * min(max(step, 0.7), 1.3), search.max_wind_speed_ms)
+            if abs(u_next - u) < tolerance:
+                return u_next, exponent * limit / u_next
+            value_next = self.unloading(u_next)
+            ratio = value_next / value if value > 0 else math.nan
+            exponent_next = math.log(ratio) / math.log(u_next / u) if ratio > 0 and u_next != u else math.nan
+            if not (math.isfinite(exponent_next) and 0.2 < exponent_next < 20.0):
+                return None
+            u, value, exponent = u_next, value_next, exponent_next
+        return None
+
+    def _bracketed_guess(self, search):
         res = critical_wind_speed(self.unloading, search.unloading_limit, search.initial_bracket_ms,
                                   search.max_wind_speed_ms, 0.02, 1.0, search.max_evaluations)
         if not math.isfinite(res.wind_speed_ms):
@@ -203,6 +238,12 @@ class QuasiStaticGuess:
             if u_hi > u_lo:
                 return u, (s_hi - s_lo) / (u_hi - u_lo)
         return u, (self.unloading(u + h) - self.unloading(u - h)) / (2 * h)
+
+
+QS_TOLERANCE_MS = 0.02
+"""The quasi-static guess's root tolerance [m/s] (the transient root lies 1-6 % away from it)."""
+QS_SECANT_STEPS = 6
+"""Secant steps of the quasi-static guess before the bracketed search takes over."""
 
 
 BRANCH_TIME_S = 0.25

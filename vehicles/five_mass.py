@@ -201,7 +201,9 @@ def symbolic_select(condition, if_true, if_false):
     """``select`` of ``characteristics.bump_stop_force`` in a symbolic user function: Exudyn's IfThenElse,
     which evaluates only the branch taken."""
     esym = exu.symbolic
-    real = (lambda v: v if isinstance(v, esym.Real) else esym.Real(float(v)))
+
+    def real(v):
+        return v if isinstance(v, esym.Real) else esym.Real(float(v))
     return esym.IfThenElse(condition, real(if_true), real(if_false))
 
 
@@ -325,12 +327,12 @@ def rail_wrench(handles: FiveMassHandles, gear: int, force, torque, rotation, di
     """
     def rows(x):
         return np.asarray(x, dtype=float).reshape(-1, 3)
-    half = 0.5 * rows(rotation)
+    rotate = _rotation(0.5 * rows(rotation))
     shape = np.shape(force)
-    f_ws = _rotate(half, rows(force))     # the primary's force and torque on the wheelset
-    m_ws = _rotate(half, rows(torque))
+    f_ws = rotate(rows(force))     # the primary's force and torque on the wheelset
+    m_ws = rotate(rows(torque))
     rail_point = np.array([handles.bogie_x[gear], 0.0, 0.0])
-    arm = handles.primary_points[gear] - rail_point + 0.5 * _rotate(half, rows(displacement))
+    arm = handles.primary_points[gear] - rail_point + 0.5 * rotate(rows(displacement))
     weight = handles.wheelset_mass * np.array([0.0, handles.lateral_acceleration, -handles.gravity])
     weight_arm = np.array([0.0, 0.0, handles.wheelset_height])
     f_rail = -f_ws - weight
@@ -345,12 +347,17 @@ def _cross(a, b):
                      a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
-def _rotate(w, v):
-    """Rows of v rotated by the rotation vectors w (Rodrigues' formula, regular at w = 0)."""
+def _rotation(w):
+    """The rotations by the rows of the rotation vectors w, as a function of rows of vectors (Rodrigues'
+    formula, regular at w = 0; its coefficients computed once for all vectors rotated by w)."""
     angle = np.sqrt(np.einsum("ij,ij->i", w, w))[:, None]
+    cosine = np.cos(angle)
     sinc = np.sinc(angle / np.pi)                       # sin|w| / |w|
     versine = 0.5 * np.sinc(angle / (2 * np.pi)) ** 2   # (1 - cos|w|) / |w|^2
-    return v * np.cos(angle) + sinc * _cross(w, v) + versine * w * np.einsum("ij,ij->i", w, v)[:, None]
+
+    def rotate(v):
+        return v * cosine + sinc * _cross(w, v) + versine * w * np.einsum("ij,ij->i", w, v)[:, None]
+    return rotate
 
 
 def wheel_forces_from_rail_wrench(f_rail, m_rail, contact_distance: float) -> np.ndarray:

@@ -92,3 +92,39 @@ def test_a_secant_root_accepted_without_a_run_is_confirmed_by_the_run(inputs, sp
         search, accept_secant_root=False)), speed_kmh, 0.0, realisation=realisation)
     assert confirmed.evaluations == 3 and confirmed.reason == ""
     assert confirmed.critical_wind_speed_ms == pytest.approx(u_star, abs=search.wind_speed_tolerance_ms)
+
+
+@pytest.mark.validation
+def test_the_power_law_secant_of_the_quasi_static_guess_finds_the_bracketed_root(inputs):
+    """The quasi-static guess's root of S(u) = limit by secant steps on log S over log u, against the
+    bracketed Brent search of the same S (the second path), at 140, 260 and 400 km/h: both stop within the
+    guess tolerance (0.02 m/s) of the root, so they agree to twice that; their slopes are two secants of
+    the same smooth S across at most 1 % of u, so they agree to the curvature's share of it (5 %). The
+    secant needs fewer evaluations of S in all (not at every point: a lucky bracket can tie)."""
+    from assessment import evaluation
+    from wind.units import kmh_to_ms
+    vehicle, scenario, _ = inputs
+    stochastic = dataclasses.replace(scenario, wind_model="stochastic",
+                                     solver=dataclasses.replace(scenario.solver, method="transient"))
+    counts = {"secant": 0, "bracketed": 0}
+    for speed_kmh, realisation in ((140.0, 0), (260.0, 0), (400.0, 1)):
+        v = kmh_to_ms(speed_kmh)
+        with evaluation.open_point_case(vehicle, stochastic, v, 0.0) as case:
+            ctx = evaluation.PointModel(case, vehicle, stochastic, v, realisation).ctx
+        with evaluation.open_point_case(vehicle, stochastic, v, 0.0, model=evaluation.ESTIMATE_MODEL) as other:
+            ctx = dataclasses.replace(ctx, gear_positions_m=other.running_gear_positions_m)
+            guess = evaluation.QuasiStaticGuess(other, ctx, vehicle.mechanics.contact_distance)
+            unloading = guess.unloading
+            found = {}
+            for path, method in (("secant", guess._power_law_root), ("bracketed", guess._bracketed_guess)):
+                calls = []
+                def counted(u, calls=calls, unloading=unloading):
+                    calls.append(u)
+                    return unloading(u)
+                guess.unloading = counted
+                found[path] = method(stochastic.search)
+                counts[path] += len(calls)
+        assert found["secant"] is not None
+        assert found["secant"][0] == pytest.approx(found["bracketed"][0], abs=2 * evaluation.QS_TOLERANCE_MS)
+        assert found["secant"][1] == pytest.approx(found["bracketed"][1], rel=0.05)
+    assert counts["secant"] < counts["bracketed"]
