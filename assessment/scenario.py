@@ -48,10 +48,11 @@ class SearchSettings:
         "false: Brent's method on the bracket below (5-7 runs)", True)
     accept_secant_root: bool = spec(
         "-", "with quasi_static_guess: accept the secant root of the last two runs without a confirming run when "
-        "they bracket the limit, the latest is within unloading_tolerance and the interpolation error bound "
-        "2 |u - u_a| |u - u_b| / u is within wind_speed_tolerance_ms and both runs read their maximum at the same "
-        "run, running gear and instant (about 2.3 instead of 2.9 runs per stochastic point); false: the result "
-        "is always a run's wind speed", True)
+        "they bracket the limit, the interpolation error bound 2 |u - u_a| |u - u_b| / u is within "
+        "wind_speed_tolerance_ms and the unloading error it implies (bound times the secant's slope) within "
+        "unloading_tolerance, and both runs read their maximum at the same run, running gear and instant "
+        "(about 2.2 instead of 2.9 runs per stochastic point); false: the result is always a run's wind speed",
+        True)
     bracket_from_static_estimate: bool = spec(
         "-", "transient and unsteady runs: start from a bracket around the static steady-wind critical speed "
         "(a cheap estimate) instead of initial_bracket_ms", True)

@@ -185,11 +185,14 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
         model's amplification of the surrogate holds for the slope too.
     accept_secant_root : bool
         Also accept the secant root u* of the last two evaluations without evaluating it, when they
-        bracket the limit, the latest is within ``unloading_tolerance`` of it, :func:`secant_error_bound`
-        is within ``tolerance_ms``, and ``same_branch`` (if given) says both lie on one smooth branch of
-        the unloading: the run at u* would only confirm it (it saves that run in most stochastic
-        searches). The bound assumes a smooth unloading; a maximum that switches between peaks of the
-        time history has a kink, which ``same_branch`` is there to exclude.
+        bracket the limit, :func:`secant_error_bound` is within ``tolerance_ms`` and the unloading's
+        error it implies (the bound times the secant's slope) within ``unloading_tolerance``, and
+        ``same_branch`` (if given) says both lie on one smooth branch of the unloading: the run at u*
+        would only confirm it (it saves that run in most stochastic searches). Both tolerances are
+        applied to u*, the result: the runs themselves may lie further from the limit (a first step that
+        overshoots by 0.1-0.2 m/s, the typical miss of the quasi-static start). The bound assumes a smooth
+        unloading; a maximum that switches between peaks of the time history has a kink, which
+        ``same_branch`` is there to exclude.
     same_branch : callable or None
         ``same_branch(u_a, u_b)``: True when the evaluations at u_a and u_b take their maximum at the same
         place (run, running gear, instant), so that the unloading between them is one smooth branch.
@@ -225,10 +228,9 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
             if abs(step) < tolerance_ms and abs(f1) <= unloading_tolerance:
                 return SearchResult(u1, f1 + limit, STATUS_OK, "", len(f.history), tuple(f.history))
             root = u1 + step
-            if (accept_secant_root and f0 * f1 < 0 and abs(f1) <= unloading_tolerance
-                    and secant_error_bound(root, u0, u1) <= tolerance_ms
+            bound = secant_error_bound(root, u0, u1)
+            if (accept_secant_root and f0 * f1 < 0 and bound <= tolerance_ms and slope * bound <= unloading_tolerance
                     and (same_branch is None or same_branch(u0, u1))):
-                bound = secant_error_bound(root, u0, u1)
                 return SearchResult(root, limit, STATUS_OK,
                                     f"secant root of the runs at {min(u0, u1):.3f} and {max(u0, u1):.3f} m/s, "
                                     f"not run (error bound {bound:.4f} m/s)", len(f.history), tuple(f.history),

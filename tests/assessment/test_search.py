@@ -114,6 +114,26 @@ def test_an_accepted_secant_root_lies_within_its_bound_of_the_root(p, guess_erro
         assert res.wind_speed_ms not in [u for u, _ in res.history] and res.unloading == 0.9
 
 
+def test_a_secant_root_is_accepted_when_the_second_run_overshoots_the_unloading_tolerance():
+    """u^1.5 with the root at 30 m/s, a guess 2 % above and a surrogate slope 20 % low: the second run lands
+    0.15 m/s past the root, 0.0067 below the limit (outside the unloading tolerance 0.005); the secant
+    root of the two runs is accepted, because both tolerances hold for it (error bound 0.006 m/s, times
+    the slope 3e-4 in dQ/Q0), and it lies within its bound of the exact root."""
+    from assessment.search import secant_error_bound
+
+    def f(u):
+        return 0.9 * (u / 30.0) ** 1.5
+    u0 = 30.6
+    slope = (f(u0) - 0.9) / (u0 - 29.85)
+    res = critical_wind_speed_from_guess(f, u0, slope, accept_secant_root=True)
+    (_, s0), (u1, s1) = res.history
+    assert u1 == pytest.approx(29.85) and abs(s1 - 0.9) > 0.005 and s0 > 0.9
+    assert res.ok and res.evaluations == 2 and res.interpolated_between is not None
+    bound = secant_error_bound(res.wind_speed_ms, *res.interpolated_between)
+    assert abs(res.wind_speed_ms - 30.0) <= bound <= 0.01
+    assert bound * (s0 - s1) / (u0 - u1) <= 0.005
+
+
 def test_a_secant_root_is_accepted_only_between_runs_on_both_sides_of_the_limit():
     def f(u):
         return 0.9 * (u / 30.0) ** 2

@@ -63,13 +63,16 @@ def test_the_quasi_static_start_finds_the_root_of_the_bracketed_search_in_fewer_
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("speed_kmh, realisation", [(140.0, 2), (400.0, 1)])
-def test_a_secant_root_accepted_without_a_run_is_confirmed_by_the_run(inputs, speed_kmh, realisation):
+@pytest.mark.parametrize("speed_kmh, realisation, overshoot", [(140.0, 2, False), (400.0, 1, False),
+                                                                (240.0, 2, True), (400.0, 0, True)])
+def test_a_secant_root_accepted_without_a_run_is_confirmed_by_the_run(inputs, speed_kmh, realisation,
+                                                                     overshoot):
     """A stochastic search that ends on the secant root of its last two runs (no confirming run):
     running the model there shows the root within the wind-speed tolerance (0.01 m/s): the next secant
     correction, -f(u*)/slope with the slope of the last two runs, is below it, and |dQ/Q0 - 0.9| within
     the unloading tolerance. Without the acceptance the same search runs once more and stops within
-    the tolerance of the same root."""
+    the tolerance of the same root. In the ``overshoot`` searches the second run lies further from the
+    limit than the unloading tolerance (the tolerances hold for the root, not for the runs)."""
     import numpy as np
 
     from assessment.evaluation import PointModel, open_point_case
@@ -86,6 +89,7 @@ def test_a_secant_root_accepted_without_a_run_is_confirmed_by_the_run(inputs, sp
         model = PointModel(case, vehicle, stochastic, kmh_to_ms(speed_kmh), realisation)
         f_star, f_a, f_b = (float(np.max(model(u))) - search.unloading_limit for u in (u_star, u_a, u_b))
     slope = (f_b - f_a) / (u_b - u_a)
+    assert (min(abs(f_a), abs(f_b)) > search.unloading_tolerance) == overshoot
     assert abs(f_star / slope) < search.wind_speed_tolerance_ms
     assert abs(f_star) <= search.unloading_tolerance
     confirmed = evaluate_point(vehicle, dataclasses.replace(stochastic, search=dataclasses.replace(
