@@ -192,9 +192,10 @@ class QuasiStaticGuess:
 
         S grows about like a power of u, so the root is sought on log S over log u: from the middle of the
         wind model's bracket around the steady-wind static root (microseconds per solve, no synthesis),
-        a first step with S ~ u^2 (the loads of eq. (1)-(2)), then secant steps; the slope at the root is
-        p S / u with the secant's exponent p. 3-4 evaluations of S where a bracketed search needed five
-        or six; a secant that does not converge hands over to the bracketed search."""
+        a first step with S ~ u^2 (the loads of eq. (1)-(2)), at least 0.5 % long, then secant steps; the
+        slope at the root is p S / u with the exponent p of the last secant (always a measured one).
+        3-4 evaluations of S where a bracketed search needed five or six; a secant that does not converge
+        hands over to the bracketed search."""
         found = self._power_law_root(search)
         return found if found is not None else self._bracketed_guess(search)
 
@@ -207,20 +208,22 @@ class QuasiStaticGuess:
             return None
         u = float(np.mean(wind_model(self.ctx.scenario.wind_model).bracket(self.ctx.scenario,
                                                                             steady.wind_speed_ms)))
-        value, exponent = self.unloading(u), 2.0
+        value, exponent, measured = self.unloading(u), 2.0, False
         for _ in range(QS_SECANT_STEPS):
             if not (math.isfinite(value) and value > 0.0):
                 return None
-            step = (limit / value) ** (1.0 / exponent)
-            u_next = min(u * min(max(step, 0.7), 1.3), search.max_wind_speed_ms)
-            if abs(u_next - u) < tolerance:
+            step = min(max((limit / value) ** (1.0 / exponent), 0.7), 1.3)
+            if not measured:    # the exponent (the slope's factor) is measured, not assumed
+                step = 1.0 + math.copysign(max(abs(step - 1.0), 0.005), step - 1.0)
+            u_next = min(u * step, search.max_wind_speed_ms)
+            if measured and abs(u_next - u) < tolerance:
                 return u_next, exponent * limit / u_next
             value_next = self.unloading(u_next)
             ratio = value_next / value if value > 0 else math.nan
             exponent_next = math.log(ratio) / math.log(u_next / u) if ratio > 0 and u_next != u else math.nan
             if not (math.isfinite(exponent_next) and 0.2 < exponent_next < 20.0):
                 return None
-            u, value, exponent = u_next, value_next, exponent_next
+            u, value, exponent, measured = u_next, value_next, exponent_next, True
         return None
 
     def _bracketed_guess(self, search):

@@ -101,8 +101,8 @@ def test_a_secant_root_accepted_without_a_run_is_confirmed_by_the_run(inputs, sp
 @pytest.mark.validation
 def test_the_power_law_secant_of_the_quasi_static_guess_finds_the_bracketed_root(inputs):
     """The quasi-static guess's root of S(u) = limit by secant steps on log S over log u, against the
-    bracketed Brent search of the same S (the second path), at 140, 260 and 400 km/h: both stop within the
-    guess tolerance (0.02 m/s) of the root, so they agree to twice that; their slopes are two secants of
+    bracketed Brent search of the same S (the second path), at 140, 200, 260 and 400 km/h: both stop within
+    the guess tolerance (0.02 m/s) of the root, so they agree to twice that; their slopes are two secants of
     the same smooth S across at most 1 % of u, so they agree to the curvature's share of it (5 %). The
     secant needs fewer evaluations of S in all (not at every point: a lucky bracket can tie)."""
     from assessment import evaluation
@@ -111,7 +111,9 @@ def test_the_power_law_secant_of_the_quasi_static_guess_finds_the_bracketed_root
     stochastic = dataclasses.replace(scenario, wind_model="stochastic",
                                      solver=dataclasses.replace(scenario.solver, method="transient"))
     counts = {"secant": 0, "bracketed": 0}
-    for speed_kmh, realisation in ((140.0, 0), (260.0, 0), (400.0, 1)):
+    # at 200 km/h, realisation 6, the first step's S lies within the tolerance of the limit: the slope must
+    # still carry a measured exponent (1.4 there), not the assumed 2
+    for speed_kmh, realisation in ((140.0, 0), (200.0, 6), (260.0, 0), (400.0, 1)):
         v = kmh_to_ms(speed_kmh)
         with evaluation.open_point_case(vehicle, stochastic, v, 0.0) as case:
             ctx = evaluation.PointModel(case, vehicle, stochastic, v, realisation).ctx
