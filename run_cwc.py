@@ -69,8 +69,11 @@ def _floats(text):
     try:
         if ":" in text:
             start, stop, step = (float(x) for x in text.split(":"))
-            if not all(math.isfinite(v) for v in (start, stop, step)) or step <= 0 or stop < start:
+            if not all(math.isfinite(v) for v in (start, stop, step)):
                 raise ValueError
+            if step <= 0 or stop < start:
+                raise argparse.ArgumentTypeError(f"expected 'start:stop:step' with stop >= start and a positive "
+                                                 f"step, found {_shown(text)}")
             span = (stop - start) / step          # may be inf for a tiny step: compared before int()
             if span + 1 > MAX_RANGE_POINTS:
                 raise argparse.ArgumentTypeError(f"{_shown(text)} gives {span + 1:.3g} values, at most "
