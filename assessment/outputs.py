@@ -200,6 +200,16 @@ def _exudyn_version() -> str:
         return "unknown"
 
 
+def contact_backend(model_name: str) -> str | None:
+    """The wheel-rail contact law's implementation this process uses ("compiled" or "python", the two
+    agree to round-off: docs/contact.md), for a model with wheel-rail contact; None for the others."""
+    from vehicles.registry import model
+    if not model(model_name).wheel_rail_contact:
+        return None
+    from vehicles.wheel_rail.fast import resolve_backend
+    return resolve_backend("auto")
+
+
 def run_record(result: CWCResult, inputs: Inputs, wall_s: float, command: Sequence[str] | None = None,
                point_timeout_s: float | None = None) -> dict:
     """The content of run.json: versions, settings, constants with sources, counts, timing."""
@@ -214,7 +224,7 @@ def run_record(result: CWCResult, inputs: Inputs, wall_s: float, command: Sequen
             "machine": {"cpus": os.cpu_count(), "node": platform.node()},
             "command": list(sys.argv if command is None else command), "working_directory": os.getcwd(),
             "inputs_sha256": inputs_sha256(inputs),
-            "model": scenario.model,
+            "model": scenario.model, "contact_backend": contact_backend(scenario.model),
             "method": scenario.solver.method, "wind_model": scenario.wind_model, "constants": constants(inputs),
             "input_files_sha256": {k: {"file": str(v), "sha256": file_sha256(v)} for k, v in files.items()},
             "solver": dataclasses.asdict(scenario.solver), "search": dataclasses.asdict(scenario.search),

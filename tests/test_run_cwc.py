@@ -27,6 +27,7 @@ def test_main_command_short_form_writes_all_outputs(tmp_path, capsys):
     run = json.loads((out / "run.json").read_text())
     assert run["exudyn_version"] and run["constants"]["air_density_kg_m3"] == 1.225
     assert "source" in run["constants"] and run["wall_time_s"] > 0
+    assert run["model"] == "five_mass" and run["contact_backend"] is None   # no wheel-rail contact
     assert "wrote" in capsys.readouterr().out
     assert not list(out.glob(".*.tmp"))
 
@@ -111,3 +112,16 @@ def test_a_study_refuses_a_folder_that_holds_files(tmp_path, capsys, command):
                         + extra) == 2
     assert "not empty" in capsys.readouterr().err and (out / "mine.txt").read_text() == "keep"
     assert sorted(p.name for p in out.iterdir()) == ["mine.txt"]
+
+
+def test_run_json_names_the_contact_law_implementation_of_a_model_with_wheel_rail_contact(monkeypatch):
+    """The multibody car's wheel-rail contact law runs compiled or as its Python twin (equal to
+    round-off); run.json says which: the compiled one when built, Python when the environment variable
+    switches it off; None for the models without contact."""
+    from assessment.outputs import contact_backend
+    from vehicles.wheel_rail import fast
+    monkeypatch.delenv(fast.BACKEND_VARIABLE, raising=False)
+    assert contact_backend("multibody") == ("compiled" if fast.compiled_built() else "python")
+    monkeypatch.setenv(fast.BACKEND_VARIABLE, "python")
+    assert contact_backend("multibody") == "python"
+    assert contact_backend("five_mass") is None and contact_backend("quasi_static") is None

@@ -34,6 +34,9 @@ class ModelEntry:
         Largest transient time step the model accepts [s].
     transient_path : bool
         Whether the model has transient runs (``solver.method: transient``, the unsteady wind models).
+    wheel_rail_contact : bool
+        Whether the model uses the wheel-rail contact law (``vehicles.wheel_rail``), whose compiled or
+        Python implementation run.json then names.
     """
 
     name: str
@@ -43,6 +46,7 @@ class ModelEntry:
     static_path: bool
     max_time_step_s: float
     transient_path: bool = True
+    wheel_rail_contact: bool = False
 
     def case_class(self):
         """The case class (imports the model's Exudyn assembly)."""
@@ -53,15 +57,15 @@ class ModelEntry:
 MODELS = {
     "five_mass": ModelEntry(
         name="five_mass",
-        description="five-mass model of EN 14067-6 Annex H (seed sec. 3.1): 11 DOF, wheel loads as reaction "
-                    "forces",
+        description="five-mass model of EN 14067-6 Annex H (seed sec. 3.1): its 11 DOF (17 coordinates: bogie "
+                    "x, pitch and yaw on stiff 30 Hz supports), wheel loads as reaction forces",
         blocks=("mechanics",), case="vehicles.cases:FiveMassCase", static_path=True, max_time_step_s=0.05),
     "multibody": ModelEntry(
         name="multibody",
         description="multibody car with wheel-rail contact (seed sec. 3.2): 49 DOF with rigid wheelsets, 45 with "
                     "IRW sets; transient runs only (no static path: docs/multibody.md)",
         blocks=("multibody", "mechanics"), case="vehicles.multibody.case:MultibodyCase", static_path=False,
-        max_time_step_s=0.01),
+        max_time_step_s=0.01, wheel_rail_contact=True),
     "quasi_static": ModelEntry(
         name="quasi_static",
         description="quasi-static equilibrium (docs/quasi-static.md): the five-mass bodies and suspension, small "

@@ -678,7 +678,8 @@ class RunReport:
                                 for i, a in enumerate(command))
         items = []
         for key, label in (("tool", "tool"), ("tool_version", "tool version"), ("exudyn_version", "Exudyn"),
-                           ("python", "Python"), ("numpy", "numpy"), ("scipy", "scipy"), ("platform", "platform")):
+                           ("python", "Python"), ("numpy", "numpy"), ("scipy", "scipy"), ("platform", "platform"),
+                           ("contact_backend", "wheel-rail contact law")):
             if key in run:
                 items.append((label, rv(run[key], key)))
         for key, value in (run.get("machine") or {}).items():
