@@ -526,11 +526,14 @@ def run_copy_inputs(args):
     from wind.records import InputError
     check_output_folder(args.folder, option="FOLDER")
     try:
-        copied = copy_inputs(args.folder)
+        copied, kept = copy_inputs(args.folder)
     except OSError as err:
         raise InputError(f"FOLDER {str(args.folder)!r}: cannot copy the inputs there ({err})") from None
     for path in copied:
         print(path)
+    if kept:
+        print(f"{len(kept)} file(s) already in {str(args.folder)!r} kept as they are (not overwritten): "
+              + ", ".join(str(p.relative_to(args.folder)) for p in kept), file=sys.stderr)
     return ExitCode.OK
 
 

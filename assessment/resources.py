@@ -29,22 +29,24 @@ def default_scenario_file() -> Path:
     return data_file("scenarios", "default.yaml")
 
 
-def copy_inputs(folder: str | Path) -> list[Path]:
+def copy_inputs(folder: str | Path) -> tuple[list[Path], list[Path]]:
     """Copy the shipped inputs into ``folder`` (its sub-folders as shipped); existing files are kept.
 
     Returns
     -------
-    list of Path
-        The files copied.
+    copied, kept : list of Path
+        The files copied, and the files that were already there and were left as they are (an earlier
+        copy, perhaps edited).
     """
     import shutil
     target = Path(folder)
-    copied = []
+    copied, kept = [], []
     for source in sorted(data_dir().rglob("*.yaml")):
         dest = target / source.relative_to(data_dir())
         if dest.exists():
+            kept.append(dest)
             continue
         dest.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(source, dest)
         copied.append(dest)
-    return copied
+    return copied, kept

@@ -125,3 +125,29 @@ def test_run_json_names_the_contact_law_implementation_of_a_model_with_wheel_rai
     monkeypatch.setenv(fast.BACKEND_VARIABLE, "python")
     assert contact_backend("multibody") == "python"
     assert contact_backend("five_mass") is None and contact_backend("quasi_static") is None
+
+
+def test_copy_inputs_copies_the_shipped_inputs_and_keeps_edited_copies(tmp_path, capsys):
+    """copy-inputs writes every shipped input file (loadable: a run reads the copied vehicle and scenario);
+    a second call overwrites nothing, and says which files it kept."""
+    from assessment.resources import data_dir
+    folder = tmp_path / "inputs"
+    assert run_cwc.main(["copy-inputs", str(folder)]) == 0
+    shipped = sorted(p.relative_to(data_dir()) for p in data_dir().rglob("*.yaml"))
+    copied = sorted(p.relative_to(folder) for p in folder.rglob("*.yaml"))
+    assert copied == shipped and len(shipped) > 5
+    printed = capsys.readouterr().out.split()
+    assert len(printed) == len(shipped)
+    vehicle = folder / "vehicles" / "ice3_intermediate.yaml"
+    edited = vehicle.read_text() + "\n# edited by the user\n"
+    vehicle.write_text(edited)
+    assert run_cwc.main(["copy-inputs", str(folder)]) == 0
+    out, err = capsys.readouterr()
+    assert out == "" and f"{len(shipped)} file(s) already in" in err and "not overwritten" in err
+    assert "vehicles/ice3_intermediate.yaml" in err
+    assert vehicle.read_text() == edited
+    res = tmp_path / "res"
+    assert run_cwc.main(["--vehicle", str(vehicle), "--scenario", str(folder / "scenarios" / "default.yaml"),
+                         "--speeds-kmh", "200", "--aq", "0", "--no-plot", "--quiet", "--out", str(res)]) == 0
+    run = json.loads((res / "run.json").read_text())
+    assert run["input_files_sha256"]["vehicle"]["file"] == str(vehicle)
