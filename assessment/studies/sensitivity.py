@@ -168,13 +168,9 @@ class SensitivityResult:
         return [r for r in self.rows if not all(math.isfinite(x) for x in (r.u_base_ms, r.u_minus_ms, r.u_plus_ms))]
 
 
-def sensitivity_study(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STEP, *, store=None,
-                      resume: bool = False, jobs: int | None = None, progress=None,
-                      start_method: str | None = None) -> SensitivityResult:
-    """Central differences of u_cr for every parameter at every point of the scenario (one sweep)."""
-    from assessment.cwc import default_jobs, exudyn_module, prepare_workers, select_exudyn_module
-    from assessment.points import evaluate_sweep_point
-    from assessment.sweep import DEFAULT_START_METHOD, run_sweep
+def checked_parameters(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STEP) -> tuple[list, list]:
+    """The parsed parameters and their nominal values, or an InputError naming the option: run before
+    anything is written (the command line checks them before it creates the output folder)."""
     if not 0.0 < rel_step < 0.5:
         raise InputError(f"expected a relative step between 0 and 0.5, found {rel_step:g}", "command line",
                          "--rel-step")
@@ -182,6 +178,20 @@ def sensitivity_study(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STE
     if len({p.key for p in parameters}) != len(parameters):
         raise InputError("a parameter is given twice", "command line", "--param")
     nominal = [nominal_value(inputs, p) for p in parameters]
+    for p in parameters:              # the records refuse a perturbation here, not after the store exists
+        for factor in (1.0 - rel_step, 1.0 + rel_step):
+            perturbed(inputs, p, factor)
+    return parameters, nominal
+
+
+def sensitivity_study(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STEP, *, store=None,
+                      resume: bool = False, jobs: int | None = None, progress=None,
+                      start_method: str | None = None) -> SensitivityResult:
+    """Central differences of u_cr for every parameter at every point of the scenario (one sweep)."""
+    from assessment.cwc import default_jobs, exudyn_module, prepare_workers, select_exudyn_module
+    from assessment.points import evaluate_sweep_point
+    from assessment.sweep import DEFAULT_START_METHOD, run_sweep
+    parameters, nominal = checked_parameters(inputs, parameters, rel_step)
     select_exudyn_module(fast=False)
     points = sensitivity_points(inputs, parameters, rel_step, exudyn_module())
     jobs = jobs or default_jobs(inputs.scenario)

@@ -134,3 +134,17 @@ def test_the_study_is_one_resumable_sweep(tmp_path):
     # 1 < n < 2.2
     assert -1.0 < e["scenario.air_density"] < -1 / 2.2
     assert run_cwc.main(args) == 2      # the folder holds a study: --resume or --force
+
+
+@pytest.mark.parametrize("param, message", [
+    ("mechanics.car_body.weight", "no key 'weight'"),
+    ("scenario.search.unloading_limit", "perturbed input is refused"),
+])
+def test_a_bad_parameter_on_the_command_line_creates_no_output_folder(tmp_path, capsys, param, message):
+    """The parameters (and their perturbed records) are checked before the study's folder and store are
+    created: an input error leaves nothing behind."""
+    out = tmp_path / "sens"
+    code = run_cwc.main(["sensitivity", "--model", "quasi_static", "--speeds-kmh", "200", "--aq", "0",
+                         "--param", param, "--rel-step", "0.2", "--no-plot", "--quiet", "--out", str(out)])
+    assert code == 2 and message in capsys.readouterr().err
+    assert not out.exists()
