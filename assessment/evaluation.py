@@ -217,6 +217,8 @@ class QuasiStaticGuess:
                 step = 1.0 + math.copysign(max(abs(step - 1.0), 0.005), step - 1.0)
             u_next = min(u * step, search.max_wind_speed_ms)
             if measured and abs(u_next - u) < tolerance:
+                if u_next >= search.max_wind_speed_ms and value < limit:
+                    return None     # held at the largest wind speed: S does not reach the limit below it
                 return u_next, exponent * limit / u_next
             value_next = self.unloading(u_next)
             ratio = value_next / value if value > 0 else math.nan

@@ -146,7 +146,10 @@ def secant_error_bound(u_root: float, u_a: float, u_b: float) -> float:
     |f''/(2 f')| |u_root - u_a| |u_root - u_b| (the derivatives at points between them). For an
     unloading growing like u^p the factor is (p - 1)/(2u); the bound takes p = 5, i.e. 2/u: twice the
     factor of p = 3, and four times or more that of the exponents of the stochastic five-mass searches
-    (1.3-1.9 measured between their runs: docs/benchmarks.md).
+    (1.1-1.9 measured between their first two runs in 160 searches: docs/benchmarks.md). The factor is
+    the one near the root: with one run 15-30 % away from it, an unloading steeper than u^4 can miss by up
+    to 1.35x the bound (random checks of power laws; at the measured exponents the misses stayed below a
+    quarter of the tolerance).
     """
     return 2.0 * abs(u_root - u_a) * abs(u_root - u_b) / max(abs(u_root), 1e-9)
 
@@ -190,7 +193,7 @@ def critical_wind_speed_from_guess(unloading_at: Callable[[float], float], guess
         ``same_branch`` (if given) says both lie on one smooth branch of the unloading: the run at u*
         would only confirm it (it saves that run in most stochastic searches). Both tolerances are
         applied to u*, the result: the runs themselves may lie further from the limit (a first step that
-        overshoots by 0.1-0.2 m/s, the typical miss of the quasi-static start). The bound assumes a smooth
+        overshoots by 0.05-0.25 m/s, the miss of the quasi-static start). The bound assumes a smooth
         unloading; a maximum that switches between peaks of the time history has a kink, which
         ``same_branch`` is there to exclude.
     same_branch : callable or None

@@ -134,3 +134,31 @@ def test_the_power_law_secant_of_the_quasi_static_guess_finds_the_bracketed_root
         assert found["secant"][0] == pytest.approx(found["bracketed"][0], abs=2 * evaluation.QS_TOLERANCE_MS)
         assert found["secant"][1] == pytest.approx(found["bracketed"][1], rel=0.05)
     assert counts["secant"] < counts["bracketed"]
+
+
+@pytest.mark.parametrize("root_ms, found", [(100.0, False), (79.0, True)])
+def test_the_power_law_secant_reports_no_root_above_the_largest_wind_speed(monkeypatch, root_ms, found):
+    """S = 0.9 (u / root)^2 with the largest wind speed 80 m/s: the secant is held at 80 m/s and S stays
+    below the limit there when the root is 100 m/s (no root, None: the bracketed search then says so);
+    a root at 79 m/s is found, with the slope 2 S / u."""
+    import types
+
+    from assessment import evaluation
+    from assessment.search import SearchResult
+
+    class Wind:
+        def bracket(self, scenario, u):
+            return (40.0, 50.0)
+    monkeypatch.setattr(evaluation, "critical_wind_speed", lambda *a, **k: SearchResult(40.0, 0.9, "ok", "", 1))
+    monkeypatch.setattr(evaluation, "wind_model", lambda name: Wind())
+    guess = evaluation.QuasiStaticGuess.__new__(evaluation.QuasiStaticGuess)
+    guess.case, guess.ctx = None, types.SimpleNamespace(scenario=types.SimpleNamespace(wind_model="stochastic"))
+    guess.unloading = lambda u: 0.9 * (u / root_ms) ** 2
+    search = types.SimpleNamespace(unloading_limit=0.9, max_wind_speed_ms=80.0, initial_bracket_ms=(20.0, 30.0),
+                                   max_evaluations=60)
+    result = guess._power_law_root(search)
+    if not found:
+        assert result is None
+    else:
+        assert result[0] == pytest.approx(root_ms, abs=evaluation.QS_TOLERANCE_MS)
+        assert result[1] == pytest.approx(2 * 0.9 / root_ms, rel=1e-3)
