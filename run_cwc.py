@@ -595,15 +595,15 @@ def run_sensitivity(args):
     from assessment.outputs import check_output_folder
     from assessment.progress import Progress
     from assessment.store import prepare
-    from assessment.studies.sensitivity import checked_parameters, sensitivity_study, write_sensitivity
+    from assessment.studies.sensitivity import plan_sensitivity, sensitivity_study, write_sensitivity
     check_output_folder(args.out, resume=args.resume, force=args.force)
     overrides = Overrides(model=args.model, method=args.method, train_speeds_kmh=args.speeds_kmh, a_q_ms2=args.aq)
     inputs = load_inputs(args.vehicle, args.scenario, args.aero, None, overrides)
     keys = [k.strip() for group in args.param for k in group.split(",") if k.strip()]
-    checked_parameters(inputs, keys, args.rel_step)   # a bad --param or --rel-step creates no folder
+    plan = plan_sensitivity(inputs, keys, args.rel_step)   # a bad --param or --rel-step creates no folder
     store = prepare(args.out, resume=args.resume, force=args.force)
     try:
-        result = sensitivity_study(inputs, keys, args.rel_step, store=store, resume=args.resume, jobs=args.jobs,
+        result = sensitivity_study(inputs, plan, store=store, resume=args.resume, jobs=args.jobs,
                                    progress=Progress(quiet=args.quiet), start_method=args.start_method)
         note = "ILLUSTRATIVE coefficients" if inputs.vehicle.aerodynamics.illustrative else ""
         files = write_sensitivity(args.out, result, args.tornado_speed_kmh, note=note, plot=not args.no_plot)

@@ -201,13 +201,10 @@ class QuasiStaticGuess:
 
     def _power_law_root(self, search):
         limit, tolerance = search.unloading_limit, QS_TOLERANCE_MS
-        steady = critical_wind_speed(lambda u: float(np.max(static_unloading(self.case, self.ctx, u))), limit,
-                                     search.initial_bracket_ms, search.max_wind_speed_ms, 0.02, 1.0,
-                                     search.max_evaluations)
-        if not math.isfinite(steady.wind_speed_ms):
+        bracket = _bracket_from(self.case, self.ctx.scenario, self.ctx)
+        if bracket is None:
             return None
-        u = float(np.mean(wind_model(self.ctx.scenario.wind_model).bracket(self.ctx.scenario,
-                                                                            steady.wind_speed_ms)))
+        u = float(np.mean(bracket))
         value, exponent, measured = self.unloading(u), 2.0, False
         for _ in range(QS_SECANT_STEPS):
             if not (math.isfinite(value) and value > 0.0):
@@ -220,8 +217,8 @@ class QuasiStaticGuess:
                 if u_next >= search.max_wind_speed_ms and value < limit:
                     return None     # held at the largest wind speed: S does not reach the limit below it
                 return u_next, exponent * limit / u_next
-            value_next = self.unloading(u_next)
-            ratio = value_next / value if value > 0 else math.nan
+            value_next = self.unloading(u_next)     # value > 0 here; u_next == u only when held at the cap
+            ratio = value_next / value
             exponent_next = math.log(ratio) / math.log(u_next / u) if ratio > 0 and u_next != u else math.nan
             if not (math.isfinite(exponent_next) and 0.2 < exponent_next < 20.0):
                 return None

@@ -113,15 +113,38 @@ def perturbed(inputs, parameter: Parameter, factor: float):
 VARIANTS = ("minus", "plus")
 
 
-def sensitivity_points(inputs, parameters, rel_step: float, exudyn_module: str = "normal") -> list:
-    """The sweep points: the base set, then per parameter the minus and the plus set."""
-    from assessment.points import sweep_points
+@dataclass(frozen=True)
+class SensitivityPlan:
+    """A study's checked parameters: each with its nominal value, and the input sets to run (the base
+    set, then per parameter the minus and the plus set, records checked)."""
+    parameters: tuple
+    nominal: tuple
+    rel_step: float
+    sets: tuple
+
+
+def plan_sensitivity(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STEP) -> SensitivityPlan:
+    """The study's plan, or an InputError naming the option; it writes nothing (the command line makes it
+    before it creates the output folder, so a bad parameter leaves no folder behind)."""
+    if not 0.0 < rel_step < 0.5:
+        raise InputError(f"expected a relative step between 0 and 0.5, found {rel_step:g}", "command line",
+                         "--rel-step")
+    parameters = tuple(p if isinstance(p, Parameter) else Parameter.parse(p) for p in parameters)
+    if len({p.key for p in parameters}) != len(parameters):
+        raise InputError("a parameter is given twice", "command line", "--param")
+    nominal = tuple(nominal_value(inputs, p) for p in parameters)
     sets = [("base", inputs)]
     for i, par in enumerate(parameters):
         for name, factor in zip(VARIANTS, (1.0 - rel_step, 1.0 + rel_step), strict=True):
             sets.append((f"p{i:02d}{name}", perturbed(inputs, par, factor)))
+    return SensitivityPlan(parameters, nominal, rel_step, tuple(sets))
+
+
+def sensitivity_points(plan: SensitivityPlan, exudyn_module: str = "normal") -> list:
+    """The sweep points of every input set of the plan, tagged with the set."""
+    from assessment.points import sweep_points
     points = []
-    for tag, variant in sets:
+    for tag, variant in plan.sets:
         for p in sweep_points(variant.vehicle, variant.scenario, exudyn_module=exudyn_module):
             points.append({**p, "point_id": f"{tag}_{p['point_id']}", "variant": tag})
     return points
@@ -168,32 +191,20 @@ class SensitivityResult:
         return [r for r in self.rows if not all(math.isfinite(x) for x in (r.u_base_ms, r.u_minus_ms, r.u_plus_ms))]
 
 
-def checked_parameters(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STEP) -> tuple[list, list]:
-    """The parsed parameters and their nominal values, or an InputError naming the option: run before
-    anything is written (the command line checks them before it creates the output folder)."""
-    if not 0.0 < rel_step < 0.5:
-        raise InputError(f"expected a relative step between 0 and 0.5, found {rel_step:g}", "command line",
-                         "--rel-step")
-    parameters = [p if isinstance(p, Parameter) else Parameter.parse(p) for p in parameters]
-    if len({p.key for p in parameters}) != len(parameters):
-        raise InputError("a parameter is given twice", "command line", "--param")
-    nominal = [nominal_value(inputs, p) for p in parameters]
-    for p in parameters:              # the records refuse a perturbation here, not after the store exists
-        for factor in (1.0 - rel_step, 1.0 + rel_step):
-            perturbed(inputs, p, factor)
-    return parameters, nominal
-
-
 def sensitivity_study(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STEP, *, store=None,
                       resume: bool = False, jobs: int | None = None, progress=None,
                       start_method: str | None = None) -> SensitivityResult:
-    """Central differences of u_cr for every parameter at every point of the scenario (one sweep)."""
+    """Central differences of u_cr for every parameter at every point of the scenario (one sweep).
+
+    ``parameters``: key paths or :class:`Parameter` (checked here), or a :class:`SensitivityPlan` of
+    these inputs already made by :func:`plan_sensitivity` (then ``rel_step`` is the plan's)."""
     from assessment.cwc import default_jobs, exudyn_module, prepare_workers, select_exudyn_module
     from assessment.points import evaluate_sweep_point
     from assessment.sweep import DEFAULT_START_METHOD, run_sweep
-    parameters, nominal = checked_parameters(inputs, parameters, rel_step)
+    plan = parameters if isinstance(parameters, SensitivityPlan) else plan_sensitivity(inputs, parameters, rel_step)
+    parameters, nominal, rel_step = plan.parameters, plan.nominal, plan.rel_step
     select_exudyn_module(fast=False)
-    points = sensitivity_points(inputs, parameters, rel_step, exudyn_module())
+    points = sensitivity_points(plan, exudyn_module())
     jobs = jobs or default_jobs(inputs.scenario)
     start_method = start_method or DEFAULT_START_METHOD
     if jobs > 1:

@@ -151,11 +151,12 @@ def test_the_power_law_secant_reports_no_root_above_the_largest_wind_speed(monke
             return (40.0, 50.0)
     monkeypatch.setattr(evaluation, "critical_wind_speed", lambda *a, **k: SearchResult(40.0, 0.9, "ok", "", 1))
     monkeypatch.setattr(evaluation, "wind_model", lambda name: Wind())
-    guess = evaluation.QuasiStaticGuess.__new__(evaluation.QuasiStaticGuess)
-    guess.case, guess.ctx = None, types.SimpleNamespace(scenario=types.SimpleNamespace(wind_model="stochastic"))
-    guess.unloading = lambda u: 0.9 * (u / root_ms) ** 2
     search = types.SimpleNamespace(unloading_limit=0.9, max_wind_speed_ms=80.0, initial_bracket_ms=(20.0, 30.0),
                                    max_evaluations=60)
+    guess = evaluation.QuasiStaticGuess.__new__(evaluation.QuasiStaticGuess)
+    guess.case = None
+    guess.ctx = types.SimpleNamespace(scenario=types.SimpleNamespace(wind_model="stochastic", search=search))
+    guess.unloading = lambda u: 0.9 * (u / root_ms) ** 2
     result = guess._power_law_root(search)
     if not found:
         assert result is None
