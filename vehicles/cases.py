@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")  # a renderer start without a display kills the process
 with contextlib.redirect_stdout(sys.stderr):  # Exudyn's import notes: stderr, so stdout stays machine-readable
     import exudyn as exu
-from exudyn.itemInterface import SensorObject
+from exudyn.itemInterface import SensorNode, SensorObject
 
 from vehicles import five_mass
 from vehicles.contract import CaseResult, CaseSettings, SimulationError, windward_lee
@@ -40,6 +40,27 @@ def _solver_messages_off():
         yield
     finally:
         exu.config.printToConsole = before
+
+
+def _refreshing_jacobian(pre_step, min_age_steps: int):
+    """The pre-step function followed by :attr:`ExudynCase.JACOBIAN_REFRESH_STEPS`' rule. It reads the solver
+    that ``SolveDynamic`` stores in ``mbs.sys["dynamicSolver"]`` before it starts: its iteration counters
+    (``it.newtonSteps``: the iterations of the step before) and its request flag (``conv``). About 1 us per
+    step."""
+    step, refreshed, it, conv = 0, -min_age_steps, None, None
+
+    def refreshing(mbs, t):
+        nonlocal step, refreshed, it, conv
+        pre_step(mbs, t)
+        if it is None:
+            solver = mbs.sys["dynamicSolver"]
+            it, conv = solver.it, solver.conv
+        step += 1
+        if step - refreshed >= min_age_steps and it.newtonSteps >= 2:
+            conv.jacobianUpdateRequested = True
+            refreshed = step
+        return True
+    return refreshing
 
 
 class ExudynCase:
@@ -130,11 +151,19 @@ class ExudynCase:
         if not ok:
             raise SimulationError(f"{what} did not converge")
 
+    JACOBIAN_REFRESH_STEPS = None
+    """Refresh modified Newton's Jacobian at the start of a step when the step before needed two or more
+    iterations and the Jacobian is at least this many steps old (None: Exudyn's own rule only, which looks at
+    an iteration's contraction from the third on, so a Jacobian that contracts by only 0.1 per iteration is
+    kept for ever at two iterations a step). The Newton tolerances are unchanged."""
+
     def solve_dynamic(self, history: LoadHistory, end_time_s: float, force_load: int, torque_load: int,
                       bogie_semi_spacing: float, sample_period_s: float | None = None) -> None:
         """``SolveDynamic`` under a load history applied by a pre-step function."""
-        self.mbs.SetPreStepUserFunction(load_updater(self.mbs.SetLoadParameter, force_load, torque_load,
-                                                     history, bogie_semi_spacing))
+        pre_step = load_updater(self.mbs.SetLoadParameter, force_load, torque_load, history, bogie_semi_spacing)
+        if self.JACOBIAN_REFRESH_STEPS:
+            pre_step = _refreshing_jacobian(pre_step, self.JACOBIAN_REFRESH_STEPS)
+        self.mbs.SetPreStepUserFunction(pre_step)
         try:
             with _solver_messages_off():
                 self.mbs.SolveDynamic(self.dynamic_settings(end_time_s, sample_period_s))
@@ -194,6 +223,13 @@ class FiveMassCase(ExudynCase):
     """Within 5e-6 in dQ/Q0 of 1e-8 over turbulent 110 s runs (30x below the 20 ms step's error); against 1e-5,
     10 820 instead of 11 571 Newton iterations and 2 instead of 119 Jacobians in such a run, 0.88x the time
     (docs/benchmarks.md)."""
+    JACOBIAN_REFRESH_STEPS = 10
+    """A Jacobian from the start of a turbulent run contracts by only about 0.1 per iteration once the wind has
+    moved the vehicle (lateral bump stops closing, the car body shifted and rolled), so every step took two
+    iterations; refreshed after a two-iteration step, at most every 10 steps, a step takes 1.07 iterations
+    for about 140 Jacobians per 110 s run (5500 steps), 0.88x the time, with the same tolerances: the results
+    move by up to 7e-6 in dQ/Q0 (8 turbulent runs at 120-400 km/h), both rules staying within 5e-6 of runs at
+    a relative tolerance of 1e-8 (docs/benchmarks.md)."""
 
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False,
                  separate_anti_roll_bars: bool = False):
@@ -205,12 +241,15 @@ class FiveMassCase(ExudynCase):
         self.running_gear_positions_m = tuple(float(x) for x in self.handles.bogie_x)
         h = self.handles
         if wheelset_bodies:   # the joint reactions
-            items, outputs = h.wheelset_joints, (exu.OutputVariableType.ForceLocal, exu.OutputVariableType.TorqueLocal)
-        else:                 # the primary elements' force, torque, rotation and displacement (five_mass.rail_wrench)
-            items, outputs = h.springs["primary"], five_mass.PRIMARY_OUTPUTS
-        self.sensors = [[self.mbs.AddSensor(SensorObject(objectNumber=item, outputVariableType=o, storeInternal=True,
-                                                         writeToFile=False)) for o in outputs]
-                        for item in items]
+            outputs = (exu.OutputVariableType.ForceLocal, exu.OutputVariableType.TorqueLocal)
+            self.sensors = [[self.mbs.AddSensor(SensorObject(objectNumber=joint, outputVariableType=o,
+                                                             storeInternal=True, writeToFile=False)) for o in outputs]
+                            for joint in h.wheelset_joints]
+        else:                 # the bogies' coordinates and velocities (five_mass.primary_outputs, rail_wrench)
+            nodes = [self.mbs.GetObject(bogie)["nodeNumber"] for bogie in h.bogies]
+            self.sensors = [[self.mbs.AddSensor(SensorNode(nodeNumber=node, outputVariableType=o, storeInternal=True,
+                                                           writeToFile=False)) for o in five_mass.PRIMARY_NODE_OUTPUTS]
+                            for node in nodes]
         self.mbs.Assemble()
         self.static_settings = self._static_settings()
         self.static_wheel_loads = windward_lee(self._solve_static(), self.sign)  # Q0: no wind, a_q = 0
@@ -280,7 +319,8 @@ class FiveMassCase(ExudynCase):
                 # solver (measured; the static/transient agreement test guards this)
                 f_rail, m_rail = -gear[0][:, 1:], -gear[1][:, 1:]
             else:
-                f_rail, m_rail = five_mass.rail_wrench(h, i, *(d[:, 1:] for d in gear))
+                outputs = five_mass.primary_outputs(h, i, *(d[:, 1:] for d in gear))
+                f_rail, m_rail = five_mass.rail_wrench(h, i, *outputs)
             loads[:, i] = five_mass.wheel_forces_from_rail_wrench(f_rail, m_rail, h.contact_distance)
         if not np.isfinite(loads).all():
             raise SimulationError("transient run produced non-finite wheel loads")

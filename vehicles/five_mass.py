@@ -73,6 +73,9 @@ class FiveMassHandles:
     user_functions: list = field(default_factory=list)
     primary_points: list = field(default_factory=list)
     """Global design point of each running gear's primary element [m]."""
+    primary_replays: list = field(default_factory=list)
+    """Per running gear, what :func:`primary_outputs` needs to replay the ground-fixed primary element (empty
+    with ``wheelset_bodies=True``)."""
     wheelset_mass: float = 0.0
     wheelset_height: float = 0.0
     gravity: float = 9.81
@@ -169,7 +172,8 @@ def build(mbs: exu.MainSystem, mech: VehicleMechanics, gravity: float = 9.81, sy
         roll = np.zeros((2, 6))
         if not separate_anti_roll_bars:   # the bar as roll stiffness and damping of the secondary element
             roll[:, 3] = arb.torsional_stiffness, arb.torsional_damping
-        _stage(mbs, handles, "primary", pri, (ws, bogie), (ws_pos, bogie_pos), x, p_pre, symbolic, extra=held)
+        _stage(mbs, handles, "primary", pri, (ws, bogie), (ws_pos, bogie_pos), x, p_pre, symbolic, extra=held,
+               ground_fixed=not wheelset_bodies)
         _stage(mbs, handles, "secondary", sec, (bogie, car), (bogie_pos, car_pos), x, s_pre, symbolic, extra=roll)
         if separate_anti_roll_bars:
             handles.anti_roll_bars.append(mbs.CreateTorsionalSpringDamper(
@@ -217,13 +221,22 @@ def _stage_law(stiffness, damping, offset, stage, maximum, select=None):
     and its force F adds the roll moment +-b F, the derivative of its potential: the stop acts exactly as
     a separate element at its own point would, to that order, and the law stays conservative.
     The law carries its own copies of the stiffness, damping and offset: the element's parameters are not
-    read (set a stage's law again to change them). Terms with a zero coefficient are left out, and with
-    ``select`` each stop's hinges are evaluated only beyond its gap (the symbolic law then costs half).
+    read (set a stage's law again to change them). Terms with a zero coefficient are left out. With
+    ``select``, each stop's hinges are evaluated only beyond its gap, and a stop's whole force only where a
+    bound of its deflections (|u_y|; |u_z| + b |theta_x| for both vertical stops) exceeds its smaller gap: a
+    symbolic law evaluates each node of its expression at every use, so the closed stops' terms, which
+    appear twice (force and roll moment) per side, cost a sixth of a run without that outer test
+    (docs/benchmarks.md). The values are the same: a stop's force is zero inside its gaps.
     """
     k = [float(stiffness[i, i]) for i in range(6)]
     d = [float(damping[i, i]) for i in range(6)]
     off = [float(o) for o in offset]
     b, vertical, lateral = stage.lateral_semi_spacing, stage.vertical_bump_stop, stage.lateral_bump_stop
+
+    def where_open(bound, stop, value):
+        """``value`` where ``bound`` exceeds the stop's smaller gap, else 0 (with ``select`` only)."""
+        gaps = [g for g in (stop.clearance_positive, stop.clearance_negative) if g is not None]
+        return value if select is None else select(bound > min(gaps), value, 0.0)
 
     def law(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness_, damping_,
             rotJ0, rotJ1, offset_):
@@ -235,18 +248,23 @@ def _stage_law(stiffness, damping, offset, stage, maximum, select=None):
                 f[i] = f[i] + k[i] * (q[i] - off[i])
             if d[i] != 0.0:
                 f[i] = f[i] + d[i] * v[i]
-        if vertical is not None:
-            for side in (1.0, -1.0):
-                force = bump_stop_force(displacement[2] + side * b * rotation[0], vertical, maximum, select)
-                f[2] = f[2] + force
-                f[3] = f[3] + side * b * force
-        if lateral is not None:
-            f[1] = f[1] + bump_stop_force(displacement[1], lateral, maximum, select)
+        if _acts(vertical):
+            bound = maximum(q[2], -q[2]) + b * maximum(q[3], -q[3])   # |u_z| + b |theta_x| >= |u_z +- b theta_x|
+            left, right = (bump_stop_force(q[2] + side * b * q[3], vertical, maximum, select) for side in (1.0, -1.0))
+            f[2] = f[2] + where_open(bound, vertical, left + right)
+            f[3] = f[3] + where_open(bound, vertical, b * left - b * right)
+        if _acts(lateral):
+            f[1] = f[1] + where_open(maximum(q[1], -q[1]), lateral, bump_stop_force(q[1], lateral, maximum, select))
         return f
     return law
 
 
-def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic, extra=None):
+def _acts(stop) -> bool:
+    """A bump stop with a gap in at least one direction."""
+    return stop is not None and (stop.clearance_positive is not None or stop.clearance_negative is not None)
+
+
+def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic, extra=None, ground_fixed=False):
     """One stage of one running gear: a lumped 6D spring-damper at the running-gear centre.
 
     The left and right elements (``elements_per_side`` each, at +-lateral_semi_spacing) are lumped into
@@ -256,7 +274,8 @@ def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic, e
     would add a spurious couple). ``extra`` (2 x 6: stiffness and damping per element coordinate) is added
     to the lumped diagonal: the bogie supports in the primary element, the anti-roll bar's roll stiffness in
     the secondary one. A stage with bump stops gets them in the element's law (:func:`_stage_law`, one user
-    function per element: 1.2x faster than one element per stop).
+    function per element: 1.2x faster than one element per stop). A ``ground_fixed`` primary element (its
+    first marker a track point) also records its law for :func:`primary_outputs`.
     """
     n, b = stage.elements_per_side, stage.lateral_semi_spacing
     k_y, k_z = 2 * n * stage.lateral.stiffness, 2 * n * stage.vertical.stiffness
@@ -271,6 +290,10 @@ def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic, e
         localPosition1=list(point - positions[1]), stiffness=stiffness, damping=damping,
         offset=offset, useIntrinsicFormulation=True)
     handles.springs.setdefault(name, []).append(item)
+    if name == "primary" and ground_fixed:   # ground-fixed: replayed from its bogie's node (primary_outputs)
+        handles.primary_replays.append(PrimaryReplay(
+            law=_stage_law(stiffness, damping, offset, stage, np.maximum, np.where), track_point=point - positions[0],
+            bogie_point=point - positions[1], bogie_reference=np.asarray(positions[1], dtype=float)))
     if stage.vertical_bump_stop is None and stage.lateral_bump_stop is None:
         return
     if symbolic:
@@ -301,6 +324,134 @@ def set_car_loads(mbs: exu.MainSystem, handles: FiveMassHandles, front: ArrayLik
 PRIMARY_OUTPUTS = (exu.OutputVariableType.ForceLocal, exu.OutputVariableType.TorqueLocal,
                    exu.OutputVariableType.Rotation, exu.OutputVariableType.DisplacementLocal)
 """Outputs of a ground-fixed primary element that :func:`rail_wrench` needs, in its argument order."""
+
+
+PRIMARY_NODE_OUTPUTS = (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t)
+"""Outputs of a bogie's node that the transient runs record, in :func:`primary_outputs`' argument order. A node
+sensor copies the node's coordinates; a sensor of an element output evaluates the element once per output, so
+the four :data:`PRIMARY_OUTPUTS` of both primary elements cost 15 % of a run and the two node outputs of both
+bogies about 1 % (docs/benchmarks.md)."""
+
+
+@dataclass
+class PrimaryReplay:
+    """What :func:`primary_outputs` needs of a ground-fixed primary element (set by ``build``)."""
+
+    law: object
+    """The element's 6D law (:func:`_stage_law` on numpy arrays: ``np.maximum``, ``np.where``)."""
+    track_point: np.ndarray
+    """Its first marker: the track point at the running-gear centre [m]."""
+    bogie_point: np.ndarray
+    """Its second marker's position in the bogie's body frame [m]."""
+    bogie_reference: np.ndarray
+    """The bogie node's reference position [m]."""
+
+
+def primary_outputs(handles: FiveMassHandles, gear: int, coordinates, velocities):
+    """The :data:`PRIMARY_OUTPUTS` of a ground-fixed primary element, computed from its bogie's node.
+
+    The element is Exudyn's RigidBodySpringDamper in the intrinsic formulation between a track point (marker 0,
+    frame = track frame) and a bogie point; this replays its kinematics and law: the relative rotation vector
+    theta = log(R) (R the bogie's rotation matrix), the displacement u = J_l(theta)^-1 (p_1 - p_0) (J_l the left
+    Jacobian of SO(3): the translation of the SE(3) logarithm), the velocity R_mid^T dp_1/dt and angular velocity
+    R_mid^T omega in the mid-frame R_mid = exp(theta/2), and the element's 6D law of them (the linear law and any
+    bump stops, :func:`_stage_law`). A test checks every output against the element's own to round-off over a
+    turbulent run.
+
+    Parameters
+    ----------
+    handles : FiveMassHandles
+        Of a model built with ground-fixed wheelsets.
+    gear : int
+        Running gear (0 front, 1 rear).
+    coordinates, velocities : array_like, shape (..., 6)
+        The bogie node's :data:`PRIMARY_NODE_OUTPUTS`: displacement and Tait-Bryan angles (x-y-z) from the
+        reference, and their time derivatives.
+
+    Returns
+    -------
+    (ndarray, ndarray, ndarray, ndarray), shapes (..., 3)
+        Force and torque in the element's mid-frame [N, N m], rotation vector [rad], displacement [m].
+    """
+    replay = handles.primary_replays[gear]
+    shape = np.shape(coordinates)[:-1] + (3,)
+    # component-first arrays (3, n): every operation below runs on contiguous rows (3x faster than (n, 3))
+    q = np.ascontiguousarray(np.asarray(coordinates, dtype=float).reshape(-1, 6).T)
+    q_t = np.ascontiguousarray(np.asarray(velocities, dtype=float).reshape(-1, 6).T)
+    cosines, sines = np.cos(q[3:]), np.sin(q[3:])
+    rotation = _rxyz_matrices(q[3:], cosines, sines)
+    omega = _rxyz_angular_velocity(q[3:], q_t[3:], cosines, sines)
+    arm = np.einsum("ijn,j->in", rotation, replay.bogie_point)
+    theta = _rotation_vector(rotation)
+    to_mid = _rotation_rows(-0.5 * theta)                 # R_mid^T
+    displacement = _left_jacobian_inverse(theta, (replay.bogie_reference - replay.track_point)[:, None] + q[:3] + arm)
+    velocity = to_mid(q_t[:3] + _cross_rows(omega, arm))
+    angular_velocity = to_mid(omega)
+    law = replay.law(None, 0.0, -1, displacement, theta, velocity, angular_velocity, None, None, None, None, None)
+    n = q.shape[1]
+    wrench = np.stack([np.broadcast_to(np.asarray(c, dtype=float), n) for c in law])
+    return tuple(a.T.reshape(shape) for a in (wrench[:3], wrench[3:], theta, displacement))
+
+
+def _cross_rows(a, b):
+    """Cross products of component-first arrays (3, n)."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _rotation_rows(w):
+    """Rodrigues' formula for component-first rotation vectors w (3, n), as a function of vectors (3, n)."""
+    angle = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    cosine = np.cos(angle)
+    sinc = np.sinc(angle / np.pi)                       # sin|w| / |w|
+    versine = 0.5 * np.sinc(angle / (2 * np.pi)) ** 2   # (1 - cos|w|) / |w|^2
+
+    def rotate(v):
+        return v * cosine + sinc * _cross_rows(w, v) + versine * w * (w[0] * v[0] + w[1] * v[1] + w[2] * v[2])
+    return rotate
+
+
+def _rxyz_matrices(angles, cosines=None, sines=None):
+    """Rotation matrices R = R_x(a) R_y(b) R_z(c) (3, 3, n) of component-first Tait-Bryan angles (3, n)
+    (Exudyn's RotationRxyz node); ``cosines`` and ``sines`` of the angles when already known."""
+    c0, c1, c2 = np.cos(angles) if cosines is None else cosines
+    s0, s1, s2 = np.sin(angles) if sines is None else sines
+    return np.array([[c1 * c2, -c1 * s2, s1],
+                     [s0 * s1 * c2 + c0 * s2, -s0 * s1 * s2 + c0 * c2, -s0 * c1],
+                     [-c0 * s1 * c2 + s0 * s2, c0 * s1 * s2 + s0 * c2, c0 * c1]])
+
+
+def _rxyz_angular_velocity(angles, rates, cosines=None, sines=None):
+    """Angular velocity in the global frame, e_x a' + R_x(a) e_y b' + R_x(a) R_y(b) e_z c' (3, n), of
+    component-first angles and their rates (3, n)."""
+    c0, c1 = (np.cos(angles[:2]) if cosines is None else cosines[:2])
+    s0, s1 = (np.sin(angles[:2]) if sines is None else sines[:2])
+    a_t, b_t, c_t = rates
+    return np.array([a_t + s1 * c_t, c0 * b_t - s0 * c1 * c_t, s0 * b_t + c0 * c1 * c_t])
+
+
+def _rotation_vector(rotation):
+    """Rotation vectors (3, n) (logarithm of SO(3), angle below pi) of rotation matrices (3, 3, n)."""
+    axial = 0.5 * np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
+                            rotation[1, 0] - rotation[0, 1]])      # sin(angle) * axis
+    sine = np.sqrt(axial[0] * axial[0] + axial[1] * axial[1] + axial[2] * axial[2])
+    angle = np.arctan2(sine, 0.5 * (rotation[0, 0] + rotation[1, 1] + rotation[2, 2] - 1.0))
+    safe = np.where(sine > 1e-8, sine, 1.0)
+    return axial * np.where(sine > 1e-8, angle / safe, 1.0 + angle ** 2 / 6.0)
+
+
+def _left_jacobian_inverse(theta, v):
+    """J_l(theta)^-1 v = v - theta x v / 2 + c theta x (theta x v), c = 1/phi^2 - (1 + cos phi) / (2 phi sin phi),
+    phi = |theta| (its series 1/12 + phi^2/720 + phi^4/30240 below 0.05, where the formula cancels); theta and
+    v component-first (3, n)."""
+    phi = np.sqrt(theta[0] * theta[0] + theta[1] * theta[1] + theta[2] * theta[2])
+    phi2 = phi * phi
+    c = 1.0 / 12.0 + phi2 / 720.0 + phi2 * phi2 / 30240.0
+    big = phi > 0.05
+    if big.any():               # the formula only where it is needed (the bogies roll by milliradians)
+        p = phi[big]
+        c[big] = 1.0 / p ** 2 - (1.0 + np.cos(p)) / (2.0 * p * np.sin(p))
+    cross = _cross_rows(theta, v)
+    return v - 0.5 * cross + c * _cross_rows(theta, cross)
 
 
 def rail_wrench(handles: FiveMassHandles, gear: int, force, torque, rotation, displacement):

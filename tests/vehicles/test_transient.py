@@ -83,3 +83,48 @@ def test_default_newton_tolerance_is_converged_for_turbulent_wind(speed_kmh, win
             if not changes:
                 assert case.newton_relative_tolerance == 1e-3
     np.testing.assert_allclose(peaks[0], peaks[1], atol=2e-5)
+
+
+@pytest.mark.validation
+def test_jacobian_refresh_halves_the_newton_iterations_at_the_same_result(monkeypatch):
+    """FiveMassCase.JACOBIAN_REFRESH_STEPS against Exudyn's own Jacobian rule (None) on a turbulent 110 s run
+    near the critical wind with the lateral bump stops closing: the same tolerances give the same peak
+    within the Newton criterion above (2e-5 in dQ/Q0; measured 1e-7), while the iterations per step fall
+    from about 2 to below 1.2 (measured 2.04 -> 1.07)."""
+    from vehicles.cases import FiveMassCase
+    vehicle, scenario = default_vehicle(), default_scenario()
+    solver = dataclasses.replace(scenario.solver, method="transient")
+    sc = dataclasses.replace(scenario, wind_model="stochastic", solver=solver)
+    peaks, per_step, jacobians = [], [], []
+    for refresh in (FiveMassCase.JACOBIAN_REFRESH_STEPS, None):
+        monkeypatch.setattr(FiveMassCase, "JACOBIAN_REFRESH_STEPS", refresh)
+        with five_mass_case(None, 0.0, "right", solver) as case:
+            peaks.append(PointModel(case, vehicle, sc, 300 / 3.6, realisation=1)(22.3))
+            it = case.mbs.sys["dynamicSolver"].it
+            per_step.append(it.newtonStepsCount / it.currentStepIndex)
+            jacobians.append(it.newtonJacobiCount)
+    assert peaks[0].max() > 0.8
+    np.testing.assert_allclose(peaks[0], peaks[1], atol=2e-5)
+    assert per_step[0] < 1.2 and per_step[1] > 1.8
+    assert jacobians[0] > 20 * jacobians[1]
+
+
+def test_jacobian_refresh_rule():
+    """A refresh is requested after a step with two or more iterations, and no sooner than the given number of
+    steps after the last one."""
+    from types import SimpleNamespace
+
+    from vehicles.cases import _refreshing_jacobian
+    solver = SimpleNamespace(it=SimpleNamespace(newtonSteps=1), conv=SimpleNamespace(jacobianUpdateRequested=False))
+    mbs = SimpleNamespace(sys={"dynamicSolver": solver})
+    calls = []
+    pre_step = _refreshing_jacobian(lambda m, t: calls.append(t), 3)
+    iterations = [1, 2, 2, 2, 1, 2, 2, 3, 1]
+    requested = []
+    for step, n in enumerate(iterations):
+        solver.it.newtonSteps = n           # the iterations of the step before this one
+        solver.conv.jacobianUpdateRequested = False
+        pre_step(mbs, 0.1 * step)
+        requested.append(solver.conv.jacobianUpdateRequested)
+    assert calls == [0.1 * s for s in range(len(iterations))]    # the load update runs at every step
+    assert requested == [False, True, False, False, False, True, False, False, False]
