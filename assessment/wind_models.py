@@ -16,6 +16,7 @@ realisations, the yaw range the coefficient table must cover, whether the unstea
 """
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -65,8 +66,15 @@ class Run:
     """One transient run of an evaluation: its load history, the wind at each running gear, its length."""
 
     history: object              # wind.loads.LoadHistory
-    wind_at_gears_ms: np.ndarray  # (n_gears, n_t) [m/s]
+    wind: object
+    """The wind at each running gear, (n_gears, n_t) [m/s], or a function that computes it: only the time-history
+    files read it (:attr:`wind_at_gears_ms`), and the turbulent wind costs a third of a run's load synthesis."""
     end_time_s: float
+
+    @functools.cached_property
+    def wind_at_gears_ms(self) -> np.ndarray:
+        """(n_gears, n_t) [m/s]."""
+        return self.wind() if callable(self.wind) else self.wind
 
 
 @dataclass(frozen=True)
@@ -337,10 +345,12 @@ class Stochastic(WindModel):
         t = time_grid(end, ctx.time_step_s)
         rng = realisation_generator(s.unsteady.seed, ctx.realisation)  # same phases at every wind speed
         comps = harmonic_components(wind_speed_ms, ctx.train_speed_ms, ctx.wind_angle_rad, rng, s.turbulence)
-        wind = wind_speed_ms + component_fluctuations(t, comps, None)[1]  # the wind itself (unity admittance)
         history = turbulent_history(ctx.aerodynamics, ctx.train_speed_ms, wind_speed_ms, ctx.wind_angle_rad, t,
                                     s.solver.ramp_time_constant_s, comps, s.admittance, **ctx.common())
-        return [Run(history, np.vstack([wind] * len(ctx.gear_positions_m)), end)]
+
+        def wind():   # the wind itself (unity admittance), for the time-history files
+            return np.vstack([wind_speed_ms + component_fluctuations(t, comps, None)[1]] * len(ctx.gear_positions_m))
+        return [Run(history, wind, end)]
 
 
 WIND_MODELS = {m.name: m for m in (Steady(), ChineseHat(), Stochastic())}
