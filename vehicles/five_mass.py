@@ -383,9 +383,9 @@ def primary_outputs(handles: FiveMassHandles, gear: int, coordinates, velocities
     omega = _rxyz_angular_velocity(q[3:], q_t[3:], cosines, sines)
     arm = np.einsum("ijn,j->in", rotation, replay.bogie_point)
     theta = _rotation_vector(rotation)
-    to_mid = _rotation_rows(-0.5 * theta)                 # R_mid^T
+    to_mid = _rotation(-0.5 * theta)                 # R_mid^T
     displacement = _left_jacobian_inverse(theta, (replay.bogie_reference - replay.track_point)[:, None] + q[:3] + arm)
-    velocity = to_mid(q_t[:3] + _cross_rows(omega, arm))
+    velocity = to_mid(q_t[:3] + _cross(omega, arm))
     angular_velocity = to_mid(omega)
     law = replay.law(None, 0.0, -1, displacement, theta, velocity, angular_velocity, None, None, None, None, None)
     n = q.shape[1]
@@ -393,20 +393,22 @@ def primary_outputs(handles: FiveMassHandles, gear: int, coordinates, velocities
     return tuple(a.T.reshape(shape) for a in (wrench[:3], wrench[3:], theta, displacement))
 
 
-def _cross_rows(a, b):
-    """Cross products of component-first arrays (3, n)."""
+def _cross(a, b):
+    """Cross products of component-first arrays (3, n) (np.cross's axis handling costs more than the arithmetic
+    on 3-vectors)."""
     return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
-def _rotation_rows(w):
-    """Rodrigues' formula for component-first rotation vectors w (3, n), as a function of vectors (3, n)."""
+def _rotation(w):
+    """Rodrigues' formula (regular at w = 0) for component-first rotation vectors w (3, n), as a function of
+    vectors (3, n); its coefficients computed once for all vectors rotated by w."""
     angle = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
     cosine = np.cos(angle)
     sinc = np.sinc(angle / np.pi)                       # sin|w| / |w|
     versine = 0.5 * np.sinc(angle / (2 * np.pi)) ** 2   # (1 - cos|w|) / |w|^2
 
     def rotate(v):
-        return v * cosine + sinc * _cross_rows(w, v) + versine * w * (w[0] * v[0] + w[1] * v[1] + w[2] * v[2])
+        return v * cosine + sinc * _cross(w, v) + versine * w * (w[0] * v[0] + w[1] * v[1] + w[2] * v[2])
     return rotate
 
 
@@ -450,8 +452,8 @@ def _left_jacobian_inverse(theta, v):
     if big.any():               # the formula only where it is needed (the bogies roll by milliradians)
         p = phi[big]
         c[big] = 1.0 / p ** 2 - (1.0 + np.cos(p)) / (2.0 * p * np.sin(p))
-    cross = _cross_rows(theta, v)
-    return v - 0.5 * cross + c * _cross_rows(theta, cross)
+    cross = _cross(theta, v)
+    return v - 0.5 * cross + c * _cross(theta, cross)
 
 
 def rail_wrench(handles: FiveMassHandles, gear: int, force, torque, rotation, displacement):
@@ -476,39 +478,19 @@ def rail_wrench(handles: FiveMassHandles, gear: int, force, torque, rotation, di
     (ndarray, ndarray), shapes (..., 3)
         Force and moment of the rails on the wheelset [N, N m].
     """
-    def rows(x):
-        return np.asarray(x, dtype=float).reshape(-1, 3)
-    rotate = _rotation(0.5 * rows(rotation))
+    def columns(x):   # component-first (3, n), as the helpers below take them
+        return np.asarray(x, dtype=float).reshape(-1, 3).T
+    rotate = _rotation(0.5 * columns(rotation))
     shape = np.shape(force)
-    f_ws = rotate(rows(force))     # the primary's force and torque on the wheelset
-    m_ws = rotate(rows(torque))
+    f_ws = rotate(columns(force))     # the primary's force and torque on the wheelset
+    m_ws = rotate(columns(torque))
     rail_point = np.array([handles.bogie_x[gear], 0.0, 0.0])
-    arm = handles.primary_points[gear] - rail_point + 0.5 * rotate(rows(displacement))
+    arm = (handles.primary_points[gear] - rail_point)[:, None] + 0.5 * rotate(columns(displacement))
     weight = handles.wheelset_mass * np.array([0.0, handles.lateral_acceleration, -handles.gravity])
     weight_arm = np.array([0.0, 0.0, handles.wheelset_height])
-    f_rail = -f_ws - weight
-    m_rail = -m_ws - _cross(arm, f_ws) - _cross(weight_arm, weight)
-    return f_rail.reshape(shape), m_rail.reshape(shape)
-
-
-def _cross(a, b):
-    """Row-wise cross product (np.cross's axis handling costs more than the arithmetic on 3-vectors)."""
-    a, b = np.broadcast_arrays(a, b)
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
-
-
-def _rotation(w):
-    """The rotations by the rows of the rotation vectors w, as a function of rows of vectors (Rodrigues'
-    formula, regular at w = 0; its coefficients computed once for all vectors rotated by w)."""
-    angle = np.sqrt(np.einsum("ij,ij->i", w, w))[:, None]
-    cosine = np.cos(angle)
-    sinc = np.sinc(angle / np.pi)                       # sin|w| / |w|
-    versine = 0.5 * np.sinc(angle / (2 * np.pi)) ** 2   # (1 - cos|w|) / |w|^2
-
-    def rotate(v):
-        return v * cosine + sinc * _cross(w, v) + versine * w * np.einsum("ij,ij->i", w, v)[:, None]
-    return rotate
+    f_rail = -f_ws - weight[:, None]
+    m_rail = -m_ws - _cross(arm, f_ws) - np.cross(weight_arm, weight)[:, None]
+    return f_rail.T.reshape(shape), m_rail.T.reshape(shape)
 
 
 def wheel_forces_from_rail_wrench(f_rail, m_rail, contact_distance: float) -> np.ndarray:

@@ -380,3 +380,35 @@ def test_anti_roll_bar_in_the_secondary_element_equals_a_torsional_element(vehic
         assert np.abs(theta[:, 0]).min() > 0.01          # the bars are twisted
         bound = m.anti_roll_bar.torsional_stiffness * np.max(np.abs(theta[:, 0]) * np.abs(theta[:, 1:]).sum(axis=1))
         assert np.abs(q[False] - q[True]).max() <= bound / (0.5 * m.contact_distance)
+
+
+def test_stage_law_skipping_closed_stops_equals_the_plain_sum(vehicle):
+    """The stage law with its outer tests (a stop's force only where |u_y|, or |u_z| + b |theta_x|, exceeds
+    its smaller gap) against the same law without any test (every hinge summed), in states from open stops
+    to every stop in contact on either side; and its numpy form (np.maximum, np.where, as primary_outputs
+    replays it) against the scalar one, vectorised over the same states."""
+    from vehicles import five_mass
+    from vehicles.characteristics import float_select
+    from vehicles.records import BumpStop
+    stop = BumpStop(deflection=(0.0, 0.01, 0.02), force=(0.0, 1e4, 5e4), clearance_positive=0.03,
+                    clearance_negative=0.02)
+    stage = dataclasses.replace(vehicle.mechanics.secondary, vertical_bump_stop=stop, lateral_bump_stop=stop)
+    k, d, off = np.diag([0, 1e5, 3e5, 3e5, 0, 0.0]), np.diag([0, 2e4, 2e4, 1e4, 0, 0.0]), [0.0, 0.0, 0.01, 0, 0, 0]
+    gated = five_mass._stage_law(k, d, off, stage, max, float_select)
+    plain = five_mass._stage_law(k, d, off, stage, max, None)
+    vectorised = five_mass._stage_law(k, d, off, stage, np.maximum, np.where)
+    rng = np.random.default_rng(7)
+    states = rng.uniform(-0.08, 0.08, (400, 12))      # u, theta, v, omega; |u| up to 0.08 m: stops in contact
+    states[:, 3] *= 0.5                                # relative roll up to 0.04 rad
+    engaged = 0
+    for x in states:
+        args = (None, 0.0, 0, x[0:3], x[3:6], x[6:9], x[9:12], None, None, None, None, None)
+        np.testing.assert_allclose(gated(*args), plain(*args), rtol=1e-14, atol=1e-9)
+        engaged += abs(x[2]) + stage.lateral_semi_spacing * abs(x[3]) > 0.02
+    assert 50 < engaged < 400                          # both open and closed vertical stops are met
+    columns = [states[:, 3 * i:3 * i + 3].T for i in range(4)]
+    result = vectorised(None, 0.0, 0, *columns, None, None, None, None, None)
+    expected = np.array([plain(None, 0.0, 0, *(x[3 * i:3 * i + 3] for i in range(4)), None, None, None, None, None)
+                         for x in states])
+    for i in range(6):
+        np.testing.assert_allclose(np.broadcast_to(result[i], len(states)), expected[:, i], rtol=1e-14, atol=1e-9)
