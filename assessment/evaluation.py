@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from assessment import reruns
 from assessment.search import critical_wind_speed, critical_wind_speed_from_guess
 from assessment.unloading import critical_gear, gear_unloading
 from assessment.wind_models import PointContext, filtered_unloading, wind_model
@@ -62,6 +63,8 @@ class CWCPoint:
     ci_low_ms: float = math.nan
     ci_high_ms: float = math.nan
     realisations: int = 0
+    windowed_evaluations: int = 0
+    """Of ``evaluations``, those rerun in windows (``assessment.reruns``)."""
 
     def as_dict(self) -> dict:
         """Plain mapping (for CSV/JSON)."""
@@ -85,9 +88,12 @@ def open_point_case(vehicle_data: VehicleData, scenario: Scenario, train_speed_m
 class PointModel:
     """dQ/Q0 per running gear as a function of the (mean) wind speed, for one point and wind model.
 
-    ``last`` keeps (wind speed, runs, results) of the latest transient evaluation (for the time
-    histories); ``places`` where each transient evaluation's maximum was read, (run, running gear,
-    time [s]) by wind speed (``WindModel.unloading_and_place``; for the search's same-branch test).
+    ``last`` keeps (wind speed, runs, results) of the latest *full* transient evaluation (for the time
+    histories, and the reference of reruns in windows); ``places`` where each transient evaluation's
+    maximum was read, (run, running gear, time [s]) by wind speed (``WindModel.unloading_and_place``; for
+    the search's same-branch test); ``windowed`` how many evaluations were rerun in windows
+    (``assessment.reruns``; ``search.windowed_reruns``, on a model that can restart and a wind model whose
+    result is a maximum over time).
     """
 
     def __init__(self, case, vehicle_data, scenario, train_speed_ms: float, realisation: int = -1):
@@ -99,6 +105,11 @@ class PointModel:
                                 realisation=realisation)
         self.last = None
         self.places = {}
+        self.windowed = 0
+        self.settling_s = getattr(case, "restart_settling_s", None)
+        self.reruns = (scenario.search.windowed_reruns and self.settling_s is not None
+                       and self.wind.reads_maximum_over_time and not self.static)
+        self._reference = None
 
     @property
     def static(self) -> bool:
@@ -110,12 +121,45 @@ class PointModel:
             values = static_unloading(self.case, self.ctx, wind_speed_ms)
         else:
             runs = self.wind.runs(self.ctx, wind_speed_ms)
-            results = [self.case.transient(r.history, r.end_time_s) for r in runs]
-            self.last = (wind_speed_ms, runs, results)
-            values, self.places[wind_speed_ms] = self.wind.unloading_and_place(self.ctx, results)
+            found = self._in_windows(wind_speed_ms, runs) if self.reruns else None
+            if found is None:
+                values, self.places[wind_speed_ms] = self.full(wind_speed_ms, runs)
+            else:
+                values, self.places[wind_speed_ms] = found
+                self.windowed += 1
         if not np.isfinite(values).all():
             raise SimulationError(f"the model returned a non-finite unloading at {wind_speed_ms} m/s")
         return values
+
+    def full(self, wind_speed_ms: float, runs: list) -> tuple[np.ndarray, tuple]:
+        """Full runs of an evaluation: (dQ/Q0 per running gear, place of the maximum); they become ``last``
+        (and, with reruns in windows, their reference)."""
+        options = {"state_period_s": reruns.STATE_PERIOD_S} if self.reruns else {}
+        results = [self.case.transient(r.history, r.end_time_s, **options) for r in runs]
+        self.last = (wind_speed_ms, runs, results)
+        if self.reruns and not any(r.overturned for r in results):
+            self._reference = reruns.Reference(wind_speed_ms, [r.time_s for r in results],
+                                               [filtered_unloading(r, self.scenario) for r in results],
+                                               [r.states for r in results], [r.end_time_s for r in runs])
+        return self.wind.unloading_and_place(self.ctx, results)
+
+    def _in_windows(self, wind_speed_ms: float, runs: list) -> tuple[np.ndarray, tuple] | None:
+        """The evaluation rerun in windows of the reference (``assessment.reruns``), or None: a full run."""
+        if self._reference is None:
+            return None
+        s = self.scenario
+        start = s.unsteady.assessment_start_time_s
+        windows = reruns.plan_windows(self._reference, wind_speed_ms, start, self.settling_s, s.filter.cutoff_hz)
+        if windows is None:
+            return None
+        times, filtered = [], []
+        for w in windows:
+            result = self.case.transient(runs[w.run].history, w.end_s, start=w.start)
+            if result.overturned:
+                return None
+            times.append(result.time_s)
+            filtered.append(filtered_unloading(result, s))
+        return reruns.read_windows(self._reference, windows, times, filtered, start)
 
 
 def static_unloading(case: VehicleCase, ctx: PointContext, wind_speed_ms: float) -> np.ndarray:
@@ -343,7 +387,7 @@ def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_km
     gear = names[critical_gear(per_gear[res.wind_speed_ms])[0]] if res.wind_speed_ms in per_gear else ""
     return CWCPoint(**point, critical_wind_speed_ms=model.wind.reported_ms(scenario, res.wind_speed_ms),
                     max_unloading=res.unloading, status=res.status, reason=res.reason,
-                    evaluations=res.evaluations, critical_running_gear=gear)
+                    evaluations=res.evaluations, critical_running_gear=gear, windowed_evaluations=model.windowed)
 
 
 def write_time_histories(path: str | Path, model: PointModel, wind_speed_ms: float) -> None:

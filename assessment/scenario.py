@@ -56,6 +56,12 @@ class SearchSettings:
     bracket_from_static_estimate: bool = spec(
         "-", "transient and unsteady runs: start from a bracket around the static steady-wind critical speed "
         "(a cheap estimate) instead of initial_bracket_ms", True)
+    windowed_reruns: bool = spec(
+        "-", "gust and stochastic runs of a model that can restart (five-mass): an evaluation within 10 % of the "
+        "wind speed of an earlier full run simulates only windows around the instants where that run came within "
+        "5 % of its maximum, each started from that run's state 25 s (the model's settling time) plus the "
+        "filter's 4 s earlier; a growth-ratio test sends doubtful cases to a full run (assessment.reruns); "
+        "false: every evaluation is a full run", True)
 
 
 @dataclass(frozen=True)

@@ -163,6 +163,9 @@ class WindModel:
     uses_unsteady_constants = True
     bracket_factors = (1.0, 1.0)
     """Search bracket around the static steady critical wind speed u_s, as multiples of u_s."""
+    reads_maximum_over_time = True
+    """The result is the maximum of the filtered unloading over time (so an evaluation near an earlier one can be
+    rerun in windows around that one's largest values, ``assessment.reruns``)."""
 
     def wind_speed_definition(self, scenario: Scenario) -> str:
         """What ``critical_wind_speed_ms`` refers to."""
@@ -236,6 +239,7 @@ class WindModel:
 
 class Steady(WindModel):
     name = "steady"
+    reads_maximum_over_time = False      # the settled end of a run
     label = "steady wind"
     transient_only = False
     uses_unsteady_constants = False

@@ -3,12 +3,17 @@
 
 Runs ``run_cwc.py --wind stochastic --aq 0 --jobs 2 --quiet`` on the shipped default vehicle and scenario
 (15 train speeds x 20 realisations) in a temporary folder, then reads ``realisations.csv``: runs per
-realisation search (mean, median, range), how many searches ended on a secant root without a run of their
-own (``search.accept_secant_root``), and the curve's mean critical wind speeds. ``--repo`` times the
-``run_cwc.py`` of another checkout (an older commit, for a ratio measured in one session); ``--speeds-kmh``
-runs a subset.
+realisation search (mean, median, range), how many of them were rerun in windows (``search.windowed_reruns``),
+how many searches ended on a secant root without a run of their own (``search.accept_secant_root``), and
+the curve's mean critical wind speeds. ``--repo`` times the ``run_cwc.py`` of another checkout (an older
+commit, for a ratio measured in one session); ``--speeds-kmh`` runs a subset.
 
-Prints JSON. Run: ``python bench/bench_stochastic_cwc.py [--repo PATH] [--speeds-kmh 120,260,400] [--jobs 2]``.
+``--compare-windows N`` runs N alternating pairs, with reruns in windows (the default) and without (the same
+scenario with ``search.windowed_reruns: false``), and reports both timings, their ratio per pair and the
+largest difference of any realisation's critical wind speed between the two.
+
+Prints JSON. Run: ``python bench/bench_stochastic_cwc.py [--repo PATH] [--speeds-kmh 120,260,400] [--jobs 2]
+[--compare-windows 3]``.
 """
 import argparse
 import csv
@@ -23,7 +28,75 @@ import tempfile
 import time
 from pathlib import Path
 
+import yaml
+
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_once(repo: str, tmp: Path, jobs: int, speeds_kmh: str | None, scenario: Path | None = None) -> dict:
+    """One CWC through run_cwc.py: timing, the realisations' rows and the curve."""
+    out = tmp / f"run_{time.monotonic_ns()}"
+    cmd = [sys.executable, str(Path(repo) / "run_cwc.py"), "--wind", "stochastic", "--aq", "0",
+           "--jobs", str(jobs), "--quiet", "--out", str(out)]
+    if speeds_kmh:
+        cmd += ["--speeds-kmh", speeds_kmh]
+    if scenario is not None:
+        cmd += ["--scenario", str(scenario)]
+    env = {**os.environ, "EXUDYN_SUPPRESS_UI_WINDOW_OPEN": "1", "MPLBACKEND": "Agg"}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode not in (0, 3):     # 3: a FAIL verdict is a result, not an error
+        sys.exit(f"run_cwc.py exited with {proc.returncode}: {proc.stderr[-2000:]}")
+    with open(out / "realisations.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    with open(out / "cwc.csv", newline="") as fh:
+        curve = list(csv.DictReader(fh))
+    return {"command": " ".join(cmd[1:]), "exit_code": proc.returncode, "wall_s": wall,
+            "cpu_s": (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime),
+            "rows": rows, "curve": curve}
+
+
+def summary(run: dict) -> dict:
+    rows = run["rows"]
+    evals = [int(r["evaluations"]) for r in rows]
+    windowed = [int(r.get("windowed_evaluations") or 0) for r in rows]
+    return {
+        "command": run["command"],
+        "exit_code": run["exit_code"],
+        "wall_s": round(run["wall_s"], 1),
+        "cpu_s_children": round(run["cpu_s"], 1),
+        "searches": len(rows),
+        "failed_searches": sum(r["status"] != "ok" for r in rows),
+        "evaluations_per_search": {"mean": round(statistics.mean(evals), 3), "median": statistics.median(evals),
+                                   "min": min(evals), "max": max(evals)},
+        "windowed_evaluations_per_search": round(statistics.mean(windowed), 3),
+        "secant_roots_not_run": sum("secant root" in r.get("reason", "") for r in rows),
+        "mean_critical_wind_speed_ms": {r["train_speed_kmh"]: float(r["critical_wind_speed_ms"])
+                                        for r in run["curve"]},
+    }
+
+
+def without_windows(tmp: Path) -> Path:
+    """The shipped default scenario with ``search.windowed_reruns: false`` (reference curves made absolute)."""
+    sys.path.insert(0, str(ROOT))
+    from assessment.resources import default_scenario_file
+    source = default_scenario_file()
+    data = yaml.safe_load(source.read_text())
+    data["search"]["windowed_reruns"] = False
+    data["reference_curves"] = [str((source.parent / f).resolve()) for f in data.get("reference_curves", [])]
+    path = tmp / "no_windows.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def largest_difference(a: dict, b: dict) -> float:
+    """Largest |u_cr| difference between the same realisations of two runs [m/s]."""
+    key = ("train_speed_kmh", "a_q_ms2", "realisation")
+    other = {tuple(r[k] for k in key): float(r["critical_wind_speed_ms"]) for r in b["rows"]}
+    return max(abs(float(r["critical_wind_speed_ms"]) - other[tuple(r[k] for k in key)]) for r in a["rows"])
 
 
 def main():
@@ -31,42 +104,34 @@ def main():
     parser.add_argument("--repo", default=str(ROOT), help="checkout whose run_cwc.py is timed")
     parser.add_argument("--speeds-kmh", default=None, help="subset of train speeds (default: the scenario's 15)")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--compare-windows", type=int, default=0, metavar="N",
+                        help="N alternating pairs with and without reruns in windows")
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory(prefix="bench_stochastic_") as tmp:
-        out = Path(tmp) / "run"
-        cmd = [sys.executable, str(Path(args.repo) / "run_cwc.py"), "--wind", "stochastic", "--aq", "0",
-               "--jobs", str(args.jobs), "--quiet", "--out", str(out)]
-        if args.speeds_kmh:
-            cmd += ["--speeds-kmh", args.speeds_kmh]
-        env = {**os.environ, "EXUDYN_SUPPRESS_UI_WINDOW_OPEN": "1", "MPLBACKEND": "Agg"}
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        t = time.perf_counter()
-        proc = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True)
-        wall = time.perf_counter() - t
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        if proc.returncode not in (0, 3):     # 3: a FAIL verdict is a result, not an error
-            sys.exit(f"run_cwc.py exited with {proc.returncode}: {proc.stderr[-2000:]}")
-        with open(out / "realisations.csv", newline="") as fh:
-            rows = list(csv.DictReader(fh))
-        with open(out / "cwc.csv", newline="") as fh:
-            curve = list(csv.DictReader(fh))
-    evals = [int(r["evaluations"]) for r in rows]
-    report = {
-        "benchmark": "stochastic five-mass CWC through run_cwc.py",
-        "repo": args.repo,
-        "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
-        "date": time.strftime("%Y-%m-%d"),
-        "command": " ".join(cmd[1:]),
-        "exit_code": proc.returncode,
-        "wall_s": round(wall, 1),
-        "cpu_s_children": round((after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime), 1),
-        "searches": len(rows),
-        "failed_searches": sum(r["status"] != "ok" for r in rows),
-        "evaluations_per_search": {"mean": round(statistics.mean(evals), 3), "median": statistics.median(evals),
-                                   "min": min(evals), "max": max(evals)},
-        "secant_roots_not_run": sum("secant root" in r.get("reason", "") for r in rows),
-        "mean_critical_wind_speed_ms": {r["train_speed_kmh"]: float(r["critical_wind_speed_ms"]) for r in curve},
-    }
+    report = {"benchmark": "stochastic five-mass CWC through run_cwc.py", "repo": args.repo,
+              "machine": {"cpus": os.cpu_count(), "platform": platform.platform(),
+                          "python": platform.python_version()},
+              "date": time.strftime("%Y-%m-%d")}
+    with tempfile.TemporaryDirectory(prefix="bench_stochastic_") as name:
+        tmp = Path(name)
+        if not args.compare_windows:
+            report.update(summary(run_once(args.repo, tmp, args.jobs, args.speeds_kmh)))
+        else:
+            scenario = without_windows(tmp)
+            pairs = []
+            for _ in range(args.compare_windows):
+                on = run_once(args.repo, tmp, args.jobs, args.speeds_kmh)
+                off = run_once(args.repo, tmp, args.jobs, args.speeds_kmh, scenario)
+                pairs.append({"with_windows": summary(on), "without_windows": summary(off),
+                              "wall_ratio": round(on["wall_s"] / off["wall_s"], 3),
+                              "cpu_ratio": round(on["cpu_s"] / off["cpu_s"], 3),
+                              "largest_realisation_difference_ms": largest_difference(on, off)})
+            report["pairs"] = pairs
+            for key in ("wall_ratio", "cpu_ratio"):
+                report[f"median_{key}"] = statistics.median(p[key] for p in pairs)
+            report["median_wall_s_with_windows"] = statistics.median(p["with_windows"]["wall_s"] for p in pairs)
+            report["median_wall_s_without_windows"] = statistics.median(p["without_windows"]["wall_s"]
+                                                                        for p in pairs)
+            report["largest_realisation_difference_ms"] = max(p["largest_realisation_difference_ms"] for p in pairs)
     print(json.dumps(report, indent=2))
 
 

@@ -22,7 +22,7 @@ with contextlib.redirect_stdout(sys.stderr):  # Exudyn's import notes: stderr, s
 from exudyn.itemInterface import SensorNode, SensorObject
 
 from vehicles import five_mass
-from vehicles.contract import CaseResult, CaseSettings, SimulationError, windward_lee
+from vehicles.contract import CaseResult, CaseSettings, RunState, SimulationError, windward_lee
 from vehicles.loading import load_updater
 from wind.loads import LoadHistory
 
@@ -63,6 +63,23 @@ def _refreshing_jacobian(pre_step, min_age_steps: int):
     return refreshing
 
 
+def _recording_states(pre_step, mbs, states: list, start_time_s: float, time_step_s: float, period_s: float):
+    """The pre-step function that first appends the system's state to ``states`` at every multiple of
+    ``period_s`` from ``start_time_s`` on (a :class:`RunState`). Exudyn calls a pre-step function with the
+    time at the end of the step, when the system still holds the state at its start."""
+    every = max(1, int(round(period_s / time_step_s)))
+    get_state = mbs.systemData.GetSystemState
+    step = 0
+
+    def recording(mbs_, t):
+        nonlocal step
+        if step % every == 0:
+            states.append(RunState(start_time_s + step * time_step_s, tuple(get_state())))
+        step += 1
+        return pre_step(mbs_, t)
+    return recording
+
+
 class ExudynCase:
     """Shared machinery of the Exudyn models (subclasses build the model in ``__init__``).
 
@@ -75,6 +92,9 @@ class ExudynCase:
     """
 
     has_static_path = False
+    restart_settling_s = None
+    """The model contract's restart (None: this model does not restart runs; a subclass that supports
+    ``start`` and ``state_period_s`` in its ``transient`` sets it)."""
     DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-5
     """The transient runs' Newton relative tolerance when ``solver.newton_relative_tolerance`` is None."""
 
@@ -94,8 +114,9 @@ class ExudynCase:
         """Its write period [s] (None: the output sample period)."""
 
     # -- settings --------------------------------------------------------------------------------------
-    def dynamic_settings(self, end_time_s: float, sample_period_s: float | None = None) -> exu.SimulationSettings:
-        """Generalized-alpha with modified Newton and the scenario's tolerances.
+    def dynamic_settings(self, end_time_s: float, sample_period_s: float | None = None,
+                         start_time_s: float = 0.0) -> exu.SimulationSettings:
+        """Generalized-alpha with modified Newton and the scenario's tolerances, from ``start_time_s``.
 
         No files are written, unless ``solution_file`` is set: then Exudyn writes its coordinates solution
         file there (text, every ``solution_write_period_s``, default the sample period), which
@@ -103,8 +124,9 @@ class ExudynCase:
         """
         s = exu.SimulationSettings()
         ti = s.timeIntegration
+        ti.startTime = start_time_s
         ti.endTime = end_time_s
-        ti.numberOfSteps = int(round(end_time_s / self.time_step_s))
+        ti.numberOfSteps = int(round((end_time_s - start_time_s) / self.time_step_s))
         ti.generalizedAlpha.spectralRadius = self.solver.spectral_radius
         ti.newton.useModifiedNewton = True
         # a new Jacobian as soon as an iteration contracts the residual by less than 10x (Exudyn's default
@@ -158,19 +180,34 @@ class ExudynCase:
     kept for ever at two iterations a step). The Newton tolerances are unchanged."""
 
     def solve_dynamic(self, history: LoadHistory, end_time_s: float, force_load: int, torque_load: int,
-                      bogie_semi_spacing: float, sample_period_s: float | None = None) -> None:
-        """``SolveDynamic`` under a load history applied by a pre-step function."""
+                      bogie_semi_spacing: float, sample_period_s: float | None = None, start: RunState | None = None,
+                      state_period_s: float | None = None) -> tuple:
+        """``SolveDynamic`` under a load history applied by a pre-step function.
+
+        From the system's initial values at t = 0, or from ``start`` (its state becomes the initial values,
+        the loads are set to the history's at its instant, which the initial accelerations use). With
+        ``state_period_s`` the states of the run are recorded every so often (returned; otherwise ``()``).
+        """
         pre_step = load_updater(self.mbs.SetLoadParameter, force_load, torque_load, history, bogie_semi_spacing)
+        start_time_s = 0.0
+        if start is not None:
+            start_time_s = start.time_s
+            self.mbs.systemData.SetSystemState(list(start.data), configuration=exu.ConfigurationType.Initial)
+            pre_step(self.mbs, start_time_s)
+        states = []
+        if state_period_s:
+            pre_step = _recording_states(pre_step, self.mbs, states, start_time_s, self.time_step_s, state_period_s)
         if self.JACOBIAN_REFRESH_STEPS:
             pre_step = _refreshing_jacobian(pre_step, self.JACOBIAN_REFRESH_STEPS)
         self.mbs.SetPreStepUserFunction(pre_step)
         try:
             with _solver_messages_off():
-                self.mbs.SolveDynamic(self.dynamic_settings(end_time_s, sample_period_s))
+                self.mbs.SolveDynamic(self.dynamic_settings(end_time_s, sample_period_s, start_time_s))
         except (exu.SolverError, exu.InternalError) as err:   # InternalError: e.g. a singular Jacobian
             raise SimulationError(f"dynamic solver failed: {err}") from None
         finally:
             self.mbs.SetPreStepUserFunction(0)
+        return tuple(states)
 
     def uniform_time(self, time_s: np.ndarray, step_s: float) -> np.ndarray:
         """The exact sample grid of a fixed-step run; a run that reduced its step is an error."""
@@ -231,9 +268,19 @@ class FiveMassCase(ExudynCase):
     move by up to 7e-6 in dQ/Q0 (8 turbulent runs at 120-400 km/h), both rules staying within 5e-6 of runs at
     a relative tolerance of 1e-8 (docs/benchmarks.md)."""
 
+    restart_settling_s = 25.0
+    """A run started from the state of a run at another wind speed differs from the run of its own: the
+    difference decays by about 2.2x every 2 s (time constant 2.5 s: slower than the lightest damped mode at
+    rest, 0.65 1/s, with the car body on its lateral stops). 25 s after the start the filtered unloading at the
+    maximum lies within 1.8e-6 of the full run's for wind speeds 4 % below to 6 % above the recorded run's (120,
+    200, 260, 400 km/h, turbulent runs; tests/vehicles/test_restart.py); the 20 ms step's own error is
+    1.5-3.4e-4."""
+
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False,
                  separate_anti_roll_bars: bool = False):
         super().__init__(settings, self.DEFAULT_TIME_STEP_S)
+        self._rest_state = None
+        """The initial values of a run from rest (the equilibrium without wind, with a_q), once solved."""
         mech = vehicle.mechanics
         self.handles = five_mass.build(self.mbs, mech, gravity=self.gravity, symbolic=symbolic,
                                        wheelset_bodies=wheelset_bodies,
@@ -293,8 +340,9 @@ class FiveMassCase(ExudynCase):
         five_mass.set_car_loads(self.mbs, self.handles, front, rear)
         return windward_lee(self._solve_static(), self.sign)
 
-    def transient(self, history: LoadHistory, end_time_s: float) -> CaseResult:
-        """Run the model under a load history from the equilibrium without wind (with a_q).
+    def transient(self, history: LoadHistory, end_time_s: float, start: RunState | None = None,
+                  state_period_s: float | None = None) -> CaseResult:
+        """Run the model under a load history from the equilibrium without wind (with a_q), or from a state.
 
         Parameters
         ----------
@@ -302,14 +350,25 @@ class FiveMassCase(ExudynCase):
             Half-car loads on a uniform time grid covering [0, end_time_s].
         end_time_s : float
             Simulated time [s].
+        start : RunState, optional
+            Start there instead (a state this case recorded); the result then covers [start.time_s,
+            end_time_s].
+        state_period_s : float, optional
+            Record the run's states this often (:attr:`CaseResult.states`).
         """
         mbs, h = self.mbs, self.handles
-        five_mass.set_car_loads(mbs, h, np.zeros(6), np.zeros(6))
-        self.solve_static(self.static_settings, update_initial_values=True, what="initial static solution")
-        if not self._plausible():
-            raise SimulationError("the initial static solution is not plausible (a body rotated by more than "
-                                  f"{self.MAX_PLAUSIBLE_ROTATION_RAD} rad)")
-        self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0])
+        if start is None:
+            if self._rest_state is not None:    # after a restart the initial values hold another state
+                mbs.systemData.SetSystemState(list(self._rest_state), configuration=exu.ConfigurationType.Initial)
+            five_mass.set_car_loads(mbs, h, np.zeros(6), np.zeros(6))
+            self.solve_static(self.static_settings, update_initial_values=True, what="initial static solution")
+            if not self._plausible():
+                raise SimulationError("the initial static solution is not plausible (a body rotated by more than "
+                                      f"{self.MAX_PLAUSIBLE_ROTATION_RAD} rad)")
+            if self._rest_state is None:
+                self._rest_state = tuple(mbs.systemData.GetSystemState(exu.ConfigurationType.Initial))
+        states = self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0], start=start,
+                                    state_period_s=state_period_s)
         data = [[mbs.GetSensorStoredData(s) for s in gear] for gear in self.sensors]
         time = self.uniform_time(data[0][0][:, 0], self.time_step_s)
         loads = np.empty((len(time), 2, 2))
@@ -324,4 +383,5 @@ class FiveMassCase(ExudynCase):
             loads[:, i] = five_mass.wheel_forces_from_rail_wrench(f_rail, m_rail, h.contact_distance)
         if not np.isfinite(loads).all():
             raise SimulationError("transient run produced non-finite wheel loads")
-        return CaseResult(time, np.ascontiguousarray(windward_lee(loads, self.sign)), self.static_wheel_loads)
+        return CaseResult(time, np.ascontiguousarray(windward_lee(loads, self.sign)), self.static_wheel_loads,
+                          states=states)

@@ -13,6 +13,13 @@ evaluated as often as the critical-wind search needs and then closed. Every regi
   history, returning a :class:`CaseResult`;
 * ``close()``: frees the model (Exudyn's ``SC.Reset()``).
 
+A model may also *restart* a run (``restart_settling_s`` not None; the five-mass model): ``transient``
+then records its complete state every ``state_period_s`` of a run (:attr:`CaseResult.states`) and can
+start a run at such a state (``start``), simulating only from its instant on. A run started from the
+state of a run under other loads forgets that state within ``restart_settling_s``: from there on it is
+the run under its own loads. The assessment uses this to rerun only the windows of a run where its
+maximum can lie (``assessment.reruns``); ``restart_settling_s`` is None for models that cannot restart.
+
 Wheel forces are always arrays whose last two axes are (running gear, side), running gears in the
 order of ``running_gear_positions_m`` and sides in the order :data:`SIDES` = (windward, lee); a value
 is the vertical (track-frame z) force of that side of the running gear, summed over its wheelsets [N].
@@ -112,6 +119,22 @@ def windward_lee(right_left: ArrayLike, lee_sign: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class RunState:
+    """The complete state of a model at one instant of a transient run (what it holds is the model's).
+
+    Attributes
+    ----------
+    time_s : float
+        The instant [s].
+    data : tuple
+        The model's state (for the Exudyn models, ``systemData.GetSystemState()``).
+    """
+
+    time_s: float
+    data: tuple
+
+
+@dataclass(frozen=True)
 class CaseResult:
     """Transient result of one case on a uniform time grid.
 
@@ -132,6 +155,9 @@ class CaseResult:
     overturned : bool
         The run ended early because the car overturned (its windward wheels lifted off for good); the
         assessment then counts the run as above every unloading limit below 1.
+    states : tuple of RunState
+        The states recorded during the run (``transient(..., state_period_s=...)`` of a model that can
+        restart), in time order; empty otherwise.
     """
 
     time_s: np.ndarray
@@ -140,6 +166,7 @@ class CaseResult:
     wheel_forces: np.ndarray | None = None
     channels: dict = field(default_factory=dict)
     overturned: bool = False
+    states: tuple = ()
 
 
 class VehicleCase(Protocol):
@@ -149,12 +176,19 @@ class VehicleCase(Protocol):
     static_wheel_loads: np.ndarray
     has_static_path: bool
     time_step_s: float
+    restart_settling_s: float | None
+    """None: the model cannot restart a run; else the time after which a run started from another run's state
+    is its own (module docstring) [s]."""
 
     def static_wheel_forces(self, front: ArrayLike, rear: ArrayLike) -> np.ndarray:
         """Equilibrium wheel forces, shape (n_gears, 2), under constant half-car loads [N]."""
 
     def transient(self, history: LoadHistory, end_time_s: float) -> CaseResult:
-        """Run under a ``wind.loads.LoadHistory`` from the equilibrium without wind."""
+        """Run under a ``wind.loads.LoadHistory`` from the equilibrium without wind.
+
+        A model that can restart also takes ``start`` (a :class:`RunState`: the run begins there and its
+        result covers [start.time_s, end_time_s]) and ``state_period_s`` (record the states every so
+        often, from the run's start)."""
 
     def close(self) -> None:
         """Free the model."""

@@ -692,7 +692,8 @@ class RunReport:
         for key, label in (("complete", "complete"), ("wall_time_s", "wall time [s]"), ("executor", "executor"),
                            ("jobs", "worker processes"),
                            ("point_timeout_s", "point timeout [s]"), ("points", "points"),
-                           ("failed_points", "points without result"), ("model_evaluations", "model evaluations")):
+                           ("failed_points", "points without result"), ("model_evaluations", "model evaluations"),
+                           ("windowed_evaluations", "of them rerun in windows")):
             if key in run:
                 items.append((label, rv(run[key], key)))
         sweep = run.get("sweep")

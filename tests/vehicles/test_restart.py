@@ -1,0 +1,101 @@
+"""A five-mass run restarted from a recorded state (the model contract's restart): against the full run under the
+same loads, and after ``restart_settling_s`` against the full run under other loads."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from assessment.filtering import lowpass
+from assessment.reruns import filter_tail_s
+from assessment.unloading import gear_unloading
+from assessment.wind_models import PointContext, wind_model
+from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle, five_mass_case
+from vehicles.cases import ExudynCase, FiveMassCase
+
+
+def _turbulent(case, train_speed_kmh, realisation):
+    """(scenario, the runs at a mean wind speed) of a stochastic point of the default coach."""
+    scenario = default_scenario()
+    scenario = dataclasses.replace(scenario, wind_model="stochastic",
+                                   solver=dataclasses.replace(scenario.solver, method="transient"))
+    ctx = PointContext(default_vehicle().aerodynamics, scenario, train_speed_kmh / 3.6, np.pi / 2,
+                       case.running_gear_positions_m, case.time_step_s, realisation)
+    return scenario, (lambda u: wind_model("stochastic").runs(ctx, u)[0])
+
+
+def _filtered(result, scenario):
+    u = gear_unloading(result.wheel_loads, result.static_wheel_loads)
+    return lowpass(u.T, result.time_s[1] - result.time_s[0], scenario.filter).T
+
+
+def _state_at(states, time_s):
+    return next(s for s in states if abs(s.time_s - time_s) < 1e-9)
+
+
+def test_states_are_recorded_on_the_period_from_the_start():
+    """One state per period from t = 0 to the end (the state at t = 0 is the rest state every run starts from)."""
+    with five_mass_case() as case:
+        scenario, run_at = _turbulent(case, 260, 1)
+        run = run_at(24.0)
+        result = case.transient(run.history, 12.0, state_period_s=1.0)
+        assert [s.time_s for s in result.states] == pytest.approx(np.arange(12.0))
+        again = case.transient(run.history, 12.0)
+        assert again.states == ()
+        np.testing.assert_array_equal(result.states[0].data[0], case._rest_state[0])
+
+
+@pytest.mark.parametrize("train_speed_kmh, realisation, wind_ms", [(260, 1, 24.0), (400, 5, 19.0)])
+def test_a_restart_under_the_same_loads_continues_the_run(train_speed_kmh, realisation, wind_ms):
+    """From the states recorded at 40 s and 60 s, the restarted run repeats the full run's wheel loads within
+    2e-5 of Q0 in its first seconds (the generalized-alpha accelerations are recomputed at the restart and
+    Newton's iterations, converged to 1e-3, differ from the full run's: the transient tests' Newton criterion;
+    1.7e-5 the largest seen), and within 1e-7 of Q0 after ``restart_settling_s`` (measured below 2e-8)."""
+    with five_mass_case() as case:
+        scenario, run_at = _turbulent(case, train_speed_kmh, realisation)
+        run = run_at(wind_ms)
+        full = case.transient(run.history, run.end_time_s, state_period_s=1.0)
+        q0 = full.static_wheel_loads.max()
+        for start in (40.0, 60.0):
+            part = case.transient(run.history, start + 30.0, start=_state_at(full.states, start))
+            assert part.time_s[0] == pytest.approx(start) and part.time_s[-1] == pytest.approx(start + 30.0)
+            i = int(round(start / case.time_step_s))
+            error = np.abs(part.wheel_loads - full.wheel_loads[i:i + len(part.time_s)]).max(axis=(1, 2)) / q0
+            assert error.max() < 2e-5
+            assert error[part.time_s >= start + case.restart_settling_s].max() < 1e-7
+        # a run from rest afterwards is the first run again (the rest state is restored)
+        again = case.transient(run.history, run.end_time_s)
+        np.testing.assert_allclose(again.wheel_loads, full.wheel_loads, rtol=0, atol=1e-9 * q0)
+
+
+SLOW = pytest.mark.slow
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("train_speed_kmh, realisation, wind_ms, factor", [
+    (120, 3, 30.0, 0.96), (400, 5, 19.0, 1.06),
+    pytest.param(120, 3, 30.0, 1.06, marks=SLOW), pytest.param(260, 1, 24.0, 0.96, marks=SLOW),
+    pytest.param(260, 1, 24.0, 1.06, marks=SLOW), pytest.param(400, 5, 19.0, 0.96, marks=SLOW)])
+def test_a_restart_from_another_wind_speed_settles_within_its_settling_time(train_speed_kmh, realisation, wind_ms,
+                                                                           factor):
+    """A run at factor x u started from the state of the run at u: from ``restart_settling_s`` plus the filter's
+    transient after its start to the filter's transient before its end, its filtered unloading equals the full
+    run's at factor x u within 2e-6 (the model's documented settling: within 1.8e-6 at the maximum for these
+    steps; the 20 ms step's own error is 1.5-3.4e-4). Started at 40 s and 60 s, 35 s long."""
+    with five_mass_case() as case:
+        scenario, run_at = _turbulent(case, train_speed_kmh, realisation)
+        reference = case.transient(run_at(wind_ms).history, 110.0, state_period_s=1.0)
+        run = run_at(factor * wind_ms)
+        full = _filtered(case.transient(run.history, run.end_time_s), scenario)
+        tail = filter_tail_s(scenario.filter.cutoff_hz)
+        for start in (40.0, 60.0):
+            part = case.transient(run.history, start + 35.0, start=_state_at(reference.states, start))
+            counted = (part.time_s >= start + case.restart_settling_s + tail) & (part.time_s <= part.time_s[-1] - tail)
+            i = int(round(start / case.time_step_s))
+            error = np.abs(_filtered(part, scenario) - full[i:i + len(part.time_s)])[counted]
+            assert counted.sum() > 100 and error.max() < 2e-6, (start, error.max())
+
+
+def test_only_the_five_mass_model_restarts():
+    """The contract's flag: the Exudyn base (and so the multibody car) does not restart."""
+    assert ExudynCase.restart_settling_s is None
+    assert FiveMassCase.restart_settling_s == 25.0
