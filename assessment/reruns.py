@@ -26,8 +26,8 @@ What makes a window's values those of the full run at u:
 
 This is a heuristic bound, not a proof: it assumes that no instant outside the windows grows faster with
 the wind speed than the spread measured inside them. Its check is empirical: the full stochastic CWC of the
-default coach gives every realisation's critical wind speed to within 1e-4 m/s with and without windows
-(docs/benchmarks.md); ``search.windowed_reruns: false`` runs every evaluation in full.
+default coach (300 realisation searches) gives every realisation's critical wind speed within 1.2e-5 m/s of
+the searches without windows (docs/benchmarks.md); ``search.windowed_reruns: false`` runs every evaluation in full.
 """
 from __future__ import annotations
 

@@ -54,9 +54,12 @@ def run_once(repo: str, tmp: Path, jobs: int, speeds_kmh: str | None, scenario: 
         rows = list(csv.DictReader(fh))
     with open(out / "cwc.csv", newline="") as fh:
         curve = list(csv.DictReader(fh))
+    # the stored point records hold the critical wind speeds at full precision (the CSV rounds to 1e-4 m/s)
+    exact = {f.stem: json.loads(f.read_text())["result"]["critical_wind_speed_ms"]
+             for f in (out / "points").glob("*.json")}
     return {"command": " ".join(cmd[1:]), "exit_code": proc.returncode, "wall_s": wall,
             "cpu_s": (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime),
-            "rows": rows, "curve": curve}
+            "rows": rows, "curve": curve, "exact": exact}
 
 
 def summary(run: dict) -> dict:
@@ -93,10 +96,10 @@ def without_windows(tmp: Path) -> Path:
 
 
 def largest_difference(a: dict, b: dict) -> float:
-    """Largest |u_cr| difference between the same realisations of two runs [m/s]."""
-    key = ("train_speed_kmh", "a_q_ms2", "realisation")
-    other = {tuple(r[k] for k in key): float(r["critical_wind_speed_ms"]) for r in b["rows"]}
-    return max(abs(float(r["critical_wind_speed_ms"]) - other[tuple(r[k] for k in key)]) for r in a["rows"])
+    """Largest |u_cr| difference between the same realisations of two runs, from the point records [m/s]."""
+    if set(a["exact"]) != set(b["exact"]) or not a["exact"]:
+        sys.exit("the two runs do not hold the same point records")
+    return max(abs(a["exact"][k] - b["exact"][k]) for k in a["exact"])
 
 
 def main():
