@@ -107,8 +107,8 @@ class PointModel:
         self.places = {}
         self.windowed = 0
         self.settling_s = getattr(case, "restart_settling_s", None)
-        self.reruns = (scenario.search.windowed_reruns and self.settling_s is not None
-                       and self.wind.reads_maximum_over_time and not self.static)
+        self.windowed_reruns = (scenario.search.windowed_reruns and self.settling_s is not None
+                                and self.wind.reads_maximum_over_time and not self.static)
         self._reference = None
 
     @property
@@ -121,9 +121,9 @@ class PointModel:
             values = static_unloading(self.case, self.ctx, wind_speed_ms)
         else:
             runs = self.wind.runs(self.ctx, wind_speed_ms)
-            found = self._in_windows(wind_speed_ms, runs) if self.reruns else None
+            found = self._in_windows(wind_speed_ms, runs) if self.windowed_reruns else None
             if found is None:
-                values, self.places[wind_speed_ms] = self.full(wind_speed_ms, runs)
+                values, self.places[wind_speed_ms] = self._full(wind_speed_ms, runs)
             else:
                 values, self.places[wind_speed_ms] = found
                 self.windowed += 1
@@ -131,13 +131,14 @@ class PointModel:
             raise SimulationError(f"the model returned a non-finite unloading at {wind_speed_ms} m/s")
         return values
 
-    def full(self, wind_speed_ms: float, runs: list) -> tuple[np.ndarray, tuple]:
+    def _full(self, wind_speed_ms: float, runs: list) -> tuple[np.ndarray, tuple]:
         """Full runs of an evaluation: (dQ/Q0 per running gear, place of the maximum); they become ``last``
-        (and, with reruns in windows, their reference)."""
-        options = {"state_period_s": reruns.STATE_PERIOD_S} if self.reruns else {}
+        and, with reruns in windows, their reference (none after a run that overturned)."""
+        options = {"state_period_s": reruns.STATE_PERIOD_S} if self.windowed_reruns else {}
         results = [self.case.transient(r.history, r.end_time_s, **options) for r in runs]
         self.last = (wind_speed_ms, runs, results)
-        if self.reruns and not any(r.overturned for r in results):
+        self._reference = None
+        if self.windowed_reruns and not any(r.overturned for r in results):
             self._reference = reruns.Reference(wind_speed_ms, [r.time_s for r in results],
                                                [filtered_unloading(r, self.scenario) for r in results],
                                                [r.states for r in results], [r.end_time_s for r in runs])
@@ -154,7 +155,11 @@ class PointModel:
             return None
         times, filtered = [], []
         for w in windows:
-            result = self.case.transient(runs[w.run].history, w.end_s, start=w.start)
+            try:
+                result = self.case.transient(runs[w.run].history, w.end_s, start=w.start)
+            except SimulationError as err:     # a restart the solver could not take: the full run decides
+                log.info("a window at %.3f m/s failed (%s); the evaluation is a full run", wind_speed_ms, err)
+                return None
             if result.overturned:
                 return None
             times.append(result.time_s)

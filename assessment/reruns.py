@@ -12,7 +12,7 @@ the full run recorded there (a model that can restart, ``vehicles.contract``).
 What makes a window's values those of the full run at u:
 
 * **Settling.** A run started from the state of the run at u_ref forgets it within the model's
-  ``restart_settling_s`` (five-mass: 25 s, to within 2e-6 in dQ/Q0 for steps of -4 to +6 %); the 2 Hz
+  ``restart_settling_s`` (five-mass: 25 s, to within 2e-6 in dQ/Q0 for steps of -10 to +10 %); the 2 Hz
   filter's own start and end transients take :data:`FILTER_TAIL_PERIODS` periods of its cut-off. Only
   the samples after both, and before the end transient, count. A window that starts at t = 0 starts from
   the equilibrium without wind, which every run shares: it is exact from its start.
@@ -20,8 +20,9 @@ What makes a window's values those of the full run at u:
   (1 - MARGIN) of its maximum M_ref. The growth ratios F(t; u) / F(t; u_ref) of the window samples above
   that level are measured; the evaluation is accepted only when an outside instant growing by the largest
   measured ratio *times the measured spread of the ratios* (a factor of safety on the spread) would still
-  stay below the window's maximum: (1 - MARGIN) M_ref r_hi (r_hi / r_lo) < M(u). Otherwise, as when the
-  windows would cover more than :data:`MAX_WINDOWED_SHARE` of the runs or a window's run overturns, the
+  stay below the window's maximum: (1 - MARGIN) M_ref r_hi (r_hi / r_lo) < M(u), with F the largest value
+  over the running gears at an instant. Otherwise, as when the windows would cover more than
+  :data:`MAX_WINDOWED_SHARE` of the runs or a window fails (its solver, or its run overturns), the
   evaluation is a full run.
 
 This is a heuristic bound, not a proof: it assumes that no instant outside the windows grows faster with
@@ -37,6 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vehicles.contract import RunState
+
 MARGIN = 0.05
 """Instants whose filtered unloading at the reference wind speed lies within this fraction of its maximum get
 a window [-]."""
@@ -48,8 +51,8 @@ STATE_PERIOD_S = 1.0
 """The full runs record their state this often (the windows start at these instants) [s]."""
 FILTER_TAIL_PERIODS = 8.0
 """The zero-phase filter's transients at a window's start and end are allowed this many periods of its
-cut-off frequency (4 s at 2 Hz; the default second-order Butterworth's impulse response falls below 1e-10 of its
-first value within 2 s)."""
+cut-off frequency (4 s at 2 Hz; the default second-order Butterworth's impulse response falls below 3e-9 of its
+first value after 2 s, below 1e-10 after 2.3 s)."""
 
 
 def lead_s(settling_s: float, filter_cutoff_hz: float) -> float:
@@ -81,7 +84,7 @@ class Window:
     """
 
     run: int
-    start: object
+    start: RunState
     count_from_s: float
     count_to_s: float
     end_s: float
@@ -148,7 +151,7 @@ def plan_windows(ref: Reference, wind_speed_ms: float, start_time_s: float, sett
             continue
         if not states:
             return None
-        # clusters: a gap longer than a window's lead is cheaper to restart across than to simulate
+        # clusters: a gap longer than a window's lead and tail is cheaper to restart across than to simulate
         breaks = np.flatnonzero(np.diff(hot) > lead + tail) + 1
         for first, last in ((c[0], c[-1]) for c in np.split(hot, breaks)):
             start = _state_before(states, first - lead)
@@ -162,7 +165,7 @@ def plan_windows(ref: Reference, wind_speed_ms: float, start_time_s: float, sett
     return windows
 
 
-def _state_before(states: Sequence, time_s: float):
+def _state_before(states: Sequence[RunState], time_s: float) -> RunState:
     """The latest recorded state at or before ``time_s`` (the first one before the first)."""
     times = [s.time_s for s in states]
     i = int(np.searchsorted(times, time_s + 1e-9, side="right")) - 1

@@ -271,10 +271,10 @@ class FiveMassCase(ExudynCase):
     restart_settling_s = 25.0
     """A run started from the state of a run at another wind speed differs from the run of its own: the
     difference decays by about 2.2x every 2 s (time constant 2.5 s: slower than the lightest damped mode at
-    rest, 0.65 1/s, with the car body on its lateral stops). 25 s after the start the filtered unloading at the
-    maximum lies within 1.8e-6 of the full run's for wind speeds 4 % below to 6 % above the recorded run's (120,
-    200, 260, 400 km/h, turbulent runs; tests/vehicles/test_restart.py); the 20 ms step's own error is
-    1.5-3.4e-4."""
+    rest, 0.65 1/s, with the car body on its lateral stops). From 25 s (plus the filter's 4 s) after the start
+    the filtered unloading lies within 2e-6 of the full run's for wind speeds 10 % below to 10 % above the
+    recorded run's (largest seen 1.2e-6; turbulent runs at 120, 260 and 400 km/h started at 40 s and 60 s,
+    tests/vehicles/test_restart.py); the 20 ms step's own error is 1.5-3.4e-4."""
 
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False,
                  separate_anti_roll_bars: bool = False):
@@ -367,8 +367,13 @@ class FiveMassCase(ExudynCase):
                                       f"{self.MAX_PLAUSIBLE_ROTATION_RAD} rad)")
             if self._rest_state is None:
                 self._rest_state = tuple(mbs.systemData.GetSystemState(exu.ConfigurationType.Initial))
-        states = self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0], start=start,
-                                    state_period_s=state_period_s)
+        try:
+            states = self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0],
+                                        start=start, state_period_s=state_period_s)
+        finally:
+            if start is not None and self._rest_state is not None:   # the initial values back at rest
+                # (the static path and the next run start from them)
+                mbs.systemData.SetSystemState(list(self._rest_state), configuration=exu.ConfigurationType.Initial)
         data = [[mbs.GetSensorStoredData(s) for s in gear] for gear in self.sensors]
         time = self.uniform_time(data[0][0][:, 0], self.time_step_s)
         loads = np.empty((len(time), 2, 2))

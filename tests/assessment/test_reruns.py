@@ -105,7 +105,7 @@ def test_uniform_growth_is_accepted_with_the_maximum_of_the_windows():
     assert place[:2] == (0, 0) and place[2] == pytest.approx(50.0)
 
 
-def test_a_peak_that_overtakes_inside_the_windows_is_found():
+def test_growth_ratios_spread_wider_than_the_margin_make_a_full_run():
     """The 0.96 peak grows by 8 %, the 1.0 peak by 2 %: the maximum moves to 90 s. The ratios' spread (1.06)
     times the largest (1.08) would lift an outside instant at 0.95 to 1.086 > 1.037: a full run."""
     ref = _reference([(50.0, 1.0), (90.0, 0.96)])
@@ -123,6 +123,22 @@ def test_a_small_spread_of_growth_is_accepted_where_the_maximum_moves():
     growth = np.where(t > 70.0, 1.035, 1.03)[:, None]
     values, place = _read(ref, windows, growth * ref.filtered[0])
     assert values[0] == pytest.approx(1.03) and place[2] == pytest.approx(50.0)
+
+
+def test_the_test_cannot_see_an_outside_peak_growing_faster_than_the_windows():
+    """The heuristic's blind spot, stated as a test: the 0.9 peak at 70 s (outside the windows) grows by 20 % to
+    1.08 while every window sample grows by 2 %; the windows' maximum, 1.02, is accepted although the run's
+    maximum is 1.08. The module's assumption rules this out for the crosswind loads (every instant's loads scale
+    alike with the wind speed); the full CWC with and without windows is its check."""
+    ref = _reference([(50.0, 1.0), (70.0, 0.9), (90.0, 0.96)])
+    windows = _windows_of(ref)
+    t = ref.time_s[0]
+    outside = np.abs(t - 70.0) < 2.0
+    now = ref.filtered[0] * 1.02
+    now[outside] = ref.filtered[0][outside] * 1.2
+    assert now.max() == pytest.approx(1.08)
+    values, place = _read(ref, windows, now)
+    assert values[0] == pytest.approx(1.02) and place[2] == pytest.approx(50.0)
 
 
 def test_a_negative_unloading_in_the_windows_makes_a_full_run():
@@ -146,8 +162,9 @@ def test_windows_off_the_reference_grid_make_a_full_run():
     (300, 1), pytest.param(140, 0, marks=pytest.mark.slow), pytest.param(400, 2, marks=pytest.mark.slow)])
 def test_stochastic_searches_with_and_without_windows_agree(train_speed_kmh, realisation):
     """The critical wind speed of a realisation's search with reruns in windows equals the one with full runs
-    only to 1e-4 m/s (the windows' documented accuracy, 2e-6 in dQ/Q0, moves a root by about 2e-5 m/s at a
-    slope of 0.09 per m/s); the searches take the same number of evaluations and at least one was in windows."""
+    only within 3e-5 m/s (the windows' documented accuracy, 2e-6 in dQ/Q0, moves a root by up to 2.2e-5 m/s at
+    the unloading's slope of about 0.09 per m/s near 0.9); the searches take the same number of evaluations
+    and at least one was in windows."""
     from assessment.evaluation import evaluate_point
     from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
     vehicle, scenario = default_vehicle(), default_scenario()
@@ -159,7 +176,7 @@ def test_stochastic_searches_with_and_without_windows_agree(train_speed_kmh, rea
     assert with_windows.status == full.status == "ok"
     assert with_windows.windowed_evaluations >= 1 and full.windowed_evaluations == 0
     assert with_windows.evaluations == full.evaluations
-    assert with_windows.critical_wind_speed_ms == pytest.approx(full.critical_wind_speed_ms, abs=1e-4)
+    assert with_windows.critical_wind_speed_ms == pytest.approx(full.critical_wind_speed_ms, abs=3e-5)
 
 
 @pytest.mark.validation
@@ -178,3 +195,69 @@ def test_time_histories_after_a_windowed_search_are_a_full_run(tmp_path):
     with open(path, newline="") as fh:
         times = [float(row["time_s"]) for row in csv.DictReader(fh)]
     assert times[0] == 0.0 and times[-1] == pytest.approx(110.0)
+
+
+# -- the point model's fallbacks ------------------------------------------------------------------------------
+
+def _point_model(realisation=1, train_speed_kmh=300):
+    from assessment.evaluation import PointModel, open_point_case
+    from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
+    vehicle, scenario = default_vehicle(), default_scenario()
+    scenario = dataclasses.replace(scenario, wind_model="stochastic",
+                                   solver=dataclasses.replace(scenario.solver, method="transient"))
+    case = open_point_case(vehicle, scenario, train_speed_kmh / 3.6, 0.0)
+    return case, PointModel(case, vehicle, scenario, train_speed_kmh / 3.6, realisation)
+
+
+def test_a_window_the_solver_fails_on_makes_a_full_run(monkeypatch):
+    """A SimulationError in a window (a restart the solver could not take) makes the evaluation a full run,
+    which becomes the new reference; the values are those of a plain full run."""
+    from vehicles.contract import SimulationError
+    case, model = _point_model()
+    with case:
+        model(22.5)
+        transient = case.transient
+
+        def failing(history, end_time_s, start=None, **options):
+            if start is not None:
+                raise SimulationError("dynamic solver failed: test")
+            return transient(history, end_time_s, start=start, **options)
+        monkeypatch.setattr(case, "transient", failing)
+        values = model(22.9)
+        assert model.windowed == 0 and model.last[0] == 22.9 and model._reference.wind_speed_ms == 22.9
+        monkeypatch.setattr(case, "transient", transient)
+        model.windowed_reruns = False
+        np.testing.assert_allclose(model(22.9), values, rtol=0, atol=1e-12)
+
+
+def test_a_rejected_window_reading_makes_a_full_run(monkeypatch):
+    """When the growth-ratio test rejects the windows, the evaluation is a full run (and the new reference);
+    when it accepts, the evaluation counts as windowed and the reference stays."""
+    case, model = _point_model()
+    with case:
+        model(22.5)
+        model(22.9)
+        assert model.windowed == 1 and model._reference.wind_speed_ms == 22.5
+        monkeypatch.setattr(reruns, "read_windows", lambda *a: None)
+        model(23.1)
+        assert model.windowed == 1 and model._reference.wind_speed_ms == 23.1 and model.last[0] == 23.1
+
+
+def test_models_that_cannot_restart_and_steady_wind_never_use_windows():
+    from assessment.evaluation import PointModel
+    from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
+    vehicle, scenario = default_vehicle(), default_scenario()
+    transient = dataclasses.replace(scenario.solver, method="transient")
+
+    class NoRestart:             # the contract without the restart (the multibody car's case)
+        running_gear_positions_m, time_step_s, restart_settling_s = (9.5, -9.5), 0.01, None
+
+    class Restarts(NoRestart):
+        restart_settling_s = 25.0
+    stochastic = dataclasses.replace(scenario, wind_model="stochastic", solver=transient)
+    assert not PointModel(NoRestart(), vehicle, stochastic, 80.0, 0).windowed_reruns
+    assert PointModel(Restarts(), vehicle, stochastic, 80.0, 0).windowed_reruns
+    steady = dataclasses.replace(scenario, wind_model="steady", solver=transient)
+    assert not PointModel(Restarts(), vehicle, steady, 80.0).windowed_reruns
+    off = dataclasses.replace(stochastic, search=dataclasses.replace(stochastic.search, windowed_reruns=False))
+    assert not PointModel(Restarts(), vehicle, off, 80.0, 0).windowed_reruns

@@ -72,15 +72,17 @@ SLOW = pytest.mark.slow
 
 @pytest.mark.validation
 @pytest.mark.parametrize("train_speed_kmh, realisation, wind_ms, factor", [
-    (120, 3, 30.0, 0.96), (400, 5, 19.0, 1.06),
-    pytest.param(120, 3, 30.0, 1.06, marks=SLOW), pytest.param(260, 1, 24.0, 0.96, marks=SLOW),
-    pytest.param(260, 1, 24.0, 1.06, marks=SLOW), pytest.param(400, 5, 19.0, 0.96, marks=SLOW)])
+    (120, 3, 30.0, 0.90), (400, 5, 19.0, 1.10), (260, 1, 24.0, 1.06)] + [
+    pytest.param(v, k, u, f, marks=SLOW) for (v, k, u), f in [
+        ((120, 3, 30.0), 0.96), ((120, 3, 30.0), 1.06), ((120, 3, 30.0), 1.10), ((260, 1, 24.0), 0.90),
+        ((260, 1, 24.0), 0.96), ((260, 1, 24.0), 1.10), ((400, 5, 19.0), 0.90), ((400, 5, 19.0), 0.96),
+        ((400, 5, 19.0), 1.06)]])
 def test_a_restart_from_another_wind_speed_settles_within_its_settling_time(train_speed_kmh, realisation, wind_ms,
                                                                            factor):
-    """A run at factor x u started from the state of the run at u: from ``restart_settling_s`` plus the filter's
-    transient after its start to the filter's transient before its end, its filtered unloading equals the full
-    run's at factor x u within 2e-6 (the model's documented settling: within 1.8e-6 at the maximum for these
-    steps; the 20 ms step's own error is 1.5-3.4e-4). Started at 40 s and 60 s, 35 s long."""
+    """A run at factor x u (0.90-1.10: the windows' largest step) started from the state of the run at u: from
+    ``restart_settling_s`` plus the filter's transient after its start to the filter's transient before its end,
+    its filtered unloading equals the full run's at factor x u within 2e-6 (the model's documented settling;
+    largest seen 1.2e-6; the 20 ms step's own error is 1.5-3.4e-4). Started at 40 s and 60 s, 35 s long."""
     with five_mass_case() as case:
         scenario, run_at = _turbulent(case, train_speed_kmh, realisation)
         reference = case.transient(run_at(wind_ms).history, 110.0, state_period_s=1.0)
@@ -93,6 +95,19 @@ def test_a_restart_from_another_wind_speed_settles_within_its_settling_time(trai
             i = int(round(start / case.time_step_s))
             error = np.abs(_filtered(part, scenario) - full[i:i + len(part.time_s)])[counted]
             assert counted.sum() > 100 and error.max() < 2e-6, (start, error.max())
+
+
+def test_a_restart_leaves_the_static_path_at_rest():
+    """The initial values are back at the rest state after a restarted run: a static solution afterwards is the
+    one before (the static path starts from the initial values)."""
+    with five_mass_case() as case:
+        scenario, run_at = _turbulent(case, 260, 1)
+        run = run_at(24.0)
+        loads = np.array([0.0, 4e4, -1e4, 2e4, 0.0, 0.0])
+        before = case.static_wheel_forces(loads, loads)
+        full = case.transient(run.history, 70.0, state_period_s=1.0)
+        case.transient(run.history, 70.0, start=_state_at(full.states, 50.0))
+        np.testing.assert_allclose(case.static_wheel_forces(loads, loads), before, rtol=1e-9)
 
 
 def test_only_the_five_mass_model_restarts():
