@@ -106,10 +106,10 @@ class PointModel:
         self.last = None
         self.places = {}
         self.windowed = 0
-        self.settling_s = getattr(case, "restart_settling_s", None)
-        self.windowed_reruns = (scenario.search.windowed_reruns and self.settling_s is not None
+        self.windowed_reruns = (scenario.search.windowed_reruns and getattr(case, "restarts", False)
                                 and self.wind.reads_maximum_over_time and not self.static)
         self._reference = None
+        self._settling = None       # (reference wind speed, the case's restart settling near its mean loads [s])
 
     @property
     def static(self) -> bool:
@@ -144,13 +144,22 @@ class PointModel:
                                                [r.states for r in results], [r.end_time_s for r in runs])
         return self.wind.unloading_and_place(self.ctx, results)
 
+    def _settling_s(self) -> float:
+        """The case's restart settling near the steady loads of the reference's (mean) wind speed [s]."""
+        u = self._reference.wind_speed_ms
+        if self._settling is None or self._settling[0] != u:
+            half = 0.5 * steady_loads(self.ctx.aerodynamics, self.ctx.train_speed_ms, u, self.ctx.wind_angle_rad,
+                                      self.scenario.wind_side, self.scenario.air_density)
+            self._settling = (u, self.case.restart_settling_s(half, half))
+        return self._settling[1]
+
     def _in_windows(self, wind_speed_ms: float, runs: list) -> tuple[np.ndarray, tuple] | None:
         """The evaluation rerun in windows of the reference (``assessment.reruns``), or None: a full run."""
         if self._reference is None:
             return None
         s = self.scenario
         start = s.unsteady.assessment_start_time_s
-        windows = reruns.plan_windows(self._reference, wind_speed_ms, start, self.settling_s, s.filter.cutoff_hz)
+        windows = reruns.plan_windows(self._reference, wind_speed_ms, start, self._settling_s(), s.filter.cutoff_hz)
         if windows is None:
             return None
         times, filtered = [], []

@@ -12,7 +12,9 @@ the full run recorded there (a model that can restart, ``vehicles.contract``).
 What makes a window's values those of the full run at u:
 
 * **Settling.** A run started from the state of the run at u_ref forgets it within the model's
-  ``restart_settling_s`` (five-mass: 25 s, to within 2e-6 in dQ/Q0 for steps of -10 to +10 %); the 2 Hz
+  settling time (``restart_settling_s`` near the reference's mean loads; five-mass: ten time constants of its
+  slowest mode linearised there, 25.6 s on the default coach, to within 2e-6 in dQ/Q0 for steps of -10 to
+  +10 %; 71 s on a vehicle with a slowly decaying mode, whose windows then cover too much of the run); the 2 Hz
   filter's own start and end transients take :data:`FILTER_TAIL_PERIODS` periods of its cut-off. Only
   the samples after both, and before the end transient, count. A window that starts at t = 0 starts from
   the equilibrium without wind, which every run shares: it is exact from its start.
@@ -133,7 +135,7 @@ def plan_windows(ref: Reference, wind_speed_ms: float, start_time_s: float, sett
     start_time_s : float
         The assessment start (samples before it are not searched) [s].
     settling_s : float
-        The model's ``restart_settling_s`` [s].
+        The model's ``restart_settling_s`` near the reference's loads [s].
     filter_cutoff_hz : float
         The unloading filter's cut-off [Hz].
     """
@@ -156,7 +158,8 @@ def plan_windows(ref: Reference, wind_speed_ms: float, start_time_s: float, sett
         for first, last in ((c[0], c[-1]) for c in np.split(hot, breaks)):
             start = _state_before(states, first - lead)
             exact = start.time_s <= states[0].time_s     # the run's own start: the shared rest state
-            end_s = min(end, last + tail)
+            step = t[1] - t[0]     # the window ends on the run's time grid (a run keeps its fixed step)
+            end_s = min(end, float(t[0] + math.ceil((last + tail - t[0]) / step - 1e-9) * step))
             count_to = end if end_s >= end else end_s - tail
             windows.append(Window(k, start, start.time_s if exact else start.time_s + lead, count_to, end_s))
     simulated = sum(w.end_s - w.start.time_s for w in windows)

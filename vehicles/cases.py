@@ -92,9 +92,9 @@ class ExudynCase:
     """
 
     has_static_path = False
-    restart_settling_s = None
-    """The model contract's restart (None: this model does not restart runs; a subclass that supports
-    ``start`` and ``state_period_s`` in its ``transient`` sets it)."""
+    restarts = False
+    """The model contract's restart (a subclass whose ``transient`` supports ``start`` and ``state_period_s``,
+    and that has ``restart_settling_s``, sets it)."""
     DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-5
     """The transient runs' Newton relative tolerance when ``solver.newton_relative_tolerance`` is None."""
 
@@ -268,13 +268,9 @@ class FiveMassCase(ExudynCase):
     move by up to 7e-6 in dQ/Q0 (8 turbulent runs at 120-400 km/h), both rules staying within 5e-6 of runs at
     a relative tolerance of 1e-8 (docs/benchmarks.md)."""
 
-    restart_settling_s = 25.0
-    """A run started from the state of a run at another wind speed differs from the run of its own: the
-    difference decays by about 2.2x every 2 s (time constant 2.5 s: slower than the lightest damped mode at
-    rest, 0.65 1/s, with the car body on its lateral stops). From 25 s (plus the filter's 4 s) after the start
-    the filtered unloading lies within 2e-6 of the full run's for wind speeds 10 % below to 10 % above the
-    recorded run's (largest seen 1.2e-6; turbulent runs at 120, 260 and 400 km/h started at 40 s and 60 s,
-    tests/vehicles/test_restart.py); the 20 ms step's own error is 1.5-3.4e-4."""
+    restarts = True
+    SETTLING_TIME_CONSTANTS = 10.0
+    """:meth:`restart_settling_s` in time constants of the slowest-decaying mode."""
 
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False,
                  separate_anti_roll_bars: bool = False):
@@ -339,6 +335,37 @@ class FiveMassCase(ExudynCase):
         """Equilibrium wheel forces (2 gears x (windward, lee)) [N] under constant half-car loads."""
         five_mass.set_car_loads(self.mbs, self.handles, front, rear)
         return windward_lee(self._solve_static(), self.sign)
+
+    def slowest_decay_rate(self, front: ArrayLike, rear: ArrayLike) -> float:
+        """The smallest decay rate -Re(lambda) of the model linearised at its equilibrium under constant half-car
+        loads (``ComputeLinearizedSystem`` in the constraints' null space, the first-order eigenvalues of M, D,
+        K) [1/s]. The initial values are restored afterwards."""
+        mbs = self.mbs
+        before = mbs.systemData.GetSystemState(exu.ConfigurationType.Initial)
+        try:
+            five_mass.set_car_loads(mbs, self.handles, front, rear)
+            self.solve_static(self.static_settings, update_initial_values=True, what="loaded equilibrium")
+            m, k, d = mbs.ComputeLinearizedSystem(self.static_settings, projectIntoConstraintNullspace=True)[:3]
+        finally:
+            mbs.systemData.SetSystemState(before, configuration=exu.ConfigurationType.Initial)
+        n = m.shape[0]
+        a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
+        return float(np.min(-np.linalg.eigvals(a).real))
+
+    def restart_settling_s(self, front: ArrayLike, rear: ArrayLike) -> float:
+        """How long a run started from the state of a run at another wind speed takes to become its own, near
+        constant half-car loads: :data:`SETTLING_TIME_CONSTANTS` over :meth:`slowest_decay_rate` at them [s].
+
+        The difference from the run of its own decays like the slowest mode of the model linearised at the loaded
+        equilibrium: the lateral bump stops the wind closes slow it down (default coach: 0.39 1/s at its critical
+        wind against 0.65 1/s at rest). Measured on turbulent runs the decay rates were 0.39, 0.13 and 0.30 1/s
+        for the three shipped vehicles, whose linearised rates are 0.39, 0.141 and 0.28 1/s. Ten time constants
+        (25.6 s on the default coach) bring the filtered unloading within 2e-6 of the full run's for wind speeds
+        10 % below to 10 % above (largest seen 1.2e-6; tests/vehicles/test_restart.py); the 20 ms step's own
+        error is 1.5-3.4e-4. Infinite when a mode does not decay.
+        """
+        rate = self.slowest_decay_rate(front, rear)
+        return self.SETTLING_TIME_CONSTANTS / rate if rate > 0 else float("inf")
 
     def transient(self, history: LoadHistory, end_time_s: float, start: RunState | None = None,
                   state_period_s: float | None = None) -> CaseResult:

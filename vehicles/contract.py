@@ -13,12 +13,12 @@ evaluated as often as the critical-wind search needs and then closed. Every regi
   history, returning a :class:`CaseResult`;
 * ``close()``: frees the model (Exudyn's ``SC.Reset()``).
 
-A model may also *restart* a run (``restart_settling_s`` not None; the five-mass model): ``transient``
-then records its complete state every ``state_period_s`` of a run (:attr:`CaseResult.states`) and can
-start a run at such a state (``start``), simulating only from its instant on. A run started from the
-state of a run under other loads forgets that state within ``restart_settling_s``: from there on it is
-the run under its own loads. The assessment uses this to rerun only the windows of a run where its
-maximum can lie (``assessment.reruns``); ``restart_settling_s`` is None for models that cannot restart.
+A model may also *restart* a run (``restarts`` true; the five-mass model): ``transient`` then records its
+complete state every ``state_period_s`` of a run (:attr:`CaseResult.states`) and can start a run at such a
+state (``start``), simulating only from its instant on. A run started from the state of a run under other
+loads forgets that state within ``restart_settling_s(front, rear)`` (the model's estimate near constant
+half-car loads): from there on it is the run under its own loads. The assessment uses this to rerun only
+the windows of a run where its maximum can lie (``assessment.reruns``).
 
 Wheel forces are always arrays whose last two axes are (running gear, side), running gears in the
 order of ``running_gear_positions_m`` and sides in the order :data:`SIDES` = (windward, lee); a value
@@ -176,9 +176,9 @@ class VehicleCase(Protocol):
     static_wheel_loads: np.ndarray
     has_static_path: bool
     time_step_s: float
-    restart_settling_s: float | None
-    """None: the model cannot restart a run; else the time after which a run started from another run's state
-    is its own (module docstring) [s]."""
+    restarts: bool
+    """The model can restart a run (module docstring); it then also has ``restart_settling_s(front, rear)``, the
+    time after which a run started from another run's state is its own, near the half-car loads given [s]."""
 
     def static_wheel_forces(self, front: ArrayLike, rear: ArrayLike) -> np.ndarray:
         """Equilibrium wheel forces, shape (n_gears, 2), under constant half-car loads [N]."""

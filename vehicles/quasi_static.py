@@ -423,7 +423,7 @@ class QuasiStaticCase:
     """
 
     has_static_path = True
-    restart_settling_s = None     # the model contract: no transient runs to restart
+    restarts = False     # the model contract: no transient runs to restart
     time_step_s = 0.02
     """Not used (no transient path); the contract asks every case for one."""
 

@@ -250,10 +250,10 @@ def test_models_that_cannot_restart_and_steady_wind_never_use_windows():
     transient = dataclasses.replace(scenario.solver, method="transient")
 
     class NoRestart:             # the contract without the restart (the multibody car's case)
-        running_gear_positions_m, time_step_s, restart_settling_s = (9.5, -9.5), 0.01, None
+        running_gear_positions_m, time_step_s, restarts = (9.5, -9.5), 0.01, False
 
     class Restarts(NoRestart):
-        restart_settling_s = 25.0
+        restarts = True
     stochastic = dataclasses.replace(scenario, wind_model="stochastic", solver=transient)
     assert not PointModel(NoRestart(), vehicle, stochastic, 80.0, 0).windowed_reruns
     assert PointModel(Restarts(), vehicle, stochastic, 80.0, 0).windowed_reruns
