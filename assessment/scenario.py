@@ -59,8 +59,9 @@ class SearchSettings:
     windowed_reruns: bool = spec(
         "-", "gust and stochastic runs of a model that can restart (five-mass): an evaluation within 10 % of the "
         "wind speed of an earlier full run simulates only windows around the instants where that run came within "
-        "5 % of its maximum, each started from that run's state 25 s (the model's settling time) plus the "
-        "filter's 4 s earlier; a growth-ratio test sends doubtful cases to a full run (assessment.reruns); "
+        "5 % of its maximum, each started from that run's state the model's settling time (five-mass: ten time "
+        "constants of its slowest mode near the mean wind, 25.6 s on the default coach) plus the filter's 4 s "
+        "earlier; a growth-ratio test sends doubtful cases to a full run (assessment.reruns); "
         "false: every evaluation is a full run", True)
 
 
