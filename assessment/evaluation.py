@@ -145,12 +145,18 @@ class PointModel:
         return self.wind.unloading_and_place(self.ctx, results)
 
     def _settling_s(self) -> float:
-        """The case's restart settling near the steady loads of the reference's (mean) wind speed [s]."""
+        """The case's restart settling near the steady loads of the reference's (mean) wind speed [s]; infinite
+        when the model has no estimate there (then only windows that start from rest remain)."""
         u = self._reference.wind_speed_ms
         if self._settling is None or self._settling[0] != u:
             half = 0.5 * steady_loads(self.ctx.aerodynamics, self.ctx.train_speed_ms, u, self.ctx.wind_angle_rad,
                                       self.scenario.wind_side, self.scenario.air_density)
-            self._settling = (u, self.case.restart_settling_s(half, half))
+            try:
+                settling = self.case.restart_settling_s(half, half)
+            except SimulationError as err:     # no estimate: only windows from rest (exact) remain
+                log.info("no restart settling at %.3f m/s (%s)", u, err)
+                settling = math.inf
+            self._settling = (u, settling)
         return self._settling[1]
 
     def _in_windows(self, wind_speed_ms: float, runs: list) -> tuple[np.ndarray, tuple] | None:

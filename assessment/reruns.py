@@ -17,7 +17,8 @@ What makes a window's values those of the full run at u:
   +10 %; 71 s on a vehicle with a slowly decaying mode, whose windows then cover too much of the run); the 2 Hz
   filter's own start and end transients take :data:`FILTER_TAIL_PERIODS` periods of its cut-off. Only
   the samples after both, and before the end transient, count. A window that starts at t = 0 starts from
-  the equilibrium without wind, which every run shares: it is exact from its start.
+  the equilibrium without wind, which every run shares: it is exact from its start. A model with no settling
+  estimate at the reference (no loaded equilibrium or linearisation there) gets only such windows.
 * **No instant outside the windows overtakes.** Outside them the unloading at u_ref lay below
   (1 - MARGIN) of its maximum M_ref. The growth ratios F(t; u) / F(t; u_ref) of the window samples above
   that level are measured; the evaluation is accepted only when an outside instant growing by the largest

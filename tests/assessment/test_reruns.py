@@ -261,3 +261,21 @@ def test_models_that_cannot_restart_and_steady_wind_never_use_windows():
     assert not PointModel(Restarts(), vehicle, steady, 80.0).windowed_reruns
     off = dataclasses.replace(stochastic, search=dataclasses.replace(stochastic.search, windowed_reruns=False))
     assert not PointModel(Restarts(), vehicle, off, 80.0, 0).windowed_reruns
+
+
+def test_no_settling_estimate_leaves_only_windows_from_rest(monkeypatch):
+    """A model without a settling estimate at the reference (its loaded equilibrium or linearisation failed):
+    no window starts from a recorded state other than the run's start, and the search goes on."""
+    from vehicles.contract import SimulationError
+    case, model = _point_model()
+    with case:
+        def no_estimate(front, rear):
+            raise SimulationError("no linearisation at the loaded equilibrium: test")
+        monkeypatch.setattr(case, "restart_settling_s", no_estimate)
+        planned = []
+        plan = reruns.plan_windows
+        monkeypatch.setattr(reruns, "plan_windows", lambda *a: planned.append(plan(*a)) or planned[-1])
+        model(22.5)
+        model(22.9)
+        assert model._settling[1] == math.inf
+        assert all(w.start.time_s == 0.0 and w.count_from_s == 0.0 for p in planned if p for w in p)
