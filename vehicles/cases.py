@@ -339,7 +339,7 @@ class FiveMassCase(ExudynCase):
     def slowest_decay_rate(self, front: ArrayLike, rear: ArrayLike) -> float:
         """The smallest decay rate -Re(lambda) of the model linearised at its equilibrium under constant half-car
         loads (``ComputeLinearizedSystem`` in the constraints' null space, the first-order eigenvalues of M, D,
-        K) [1/s]. The initial values are restored afterwards.
+        K) [1/s]. The initial values are restored and the car loads set to zero afterwards.
 
         Raises
         ------
@@ -351,6 +351,9 @@ class FiveMassCase(ExudynCase):
         try:
             five_mass.set_car_loads(mbs, self.handles, front, rear)
             self.solve_static(self.static_settings, update_initial_values=True, what="loaded equilibrium")
+            if not self._plausible():
+                raise SimulationError("the loaded equilibrium is not plausible (a body rotated by more than "
+                                      f"{self.MAX_PLAUSIBLE_ROTATION_RAD} rad)")
             m, k, d = mbs.ComputeLinearizedSystem(self.static_settings, projectIntoConstraintNullspace=True)[:3]
             n = m.shape[0]
             a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
@@ -359,6 +362,7 @@ class FiveMassCase(ExudynCase):
             raise SimulationError(f"no linearisation at the loaded equilibrium: {err}") from None
         finally:
             mbs.systemData.SetSystemState(before, configuration=exu.ConfigurationType.Initial)
+            five_mass.set_car_loads(mbs, self.handles, np.zeros(6), np.zeros(6))
 
     def restart_settling_s(self, front: ArrayLike, rear: ArrayLike) -> float:
         """How long a run started from the state of a run at another wind speed takes to become its own, near

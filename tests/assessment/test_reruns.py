@@ -276,6 +276,24 @@ def test_no_settling_estimate_leaves_only_windows_from_rest(monkeypatch):
         plan = reruns.plan_windows
         monkeypatch.setattr(reruns, "plan_windows", lambda *a: planned.append(plan(*a)) or planned[-1])
         model(22.5)
-        model(22.9)
-        assert model._settling[1] == math.inf
-        assert all(w.start.time_s == 0.0 and w.count_from_s == 0.0 for p in planned if p for w in p)
+        values = model(22.9)
+        assert model._settling[1] == math.inf and np.isfinite(values).all() and len(planned) == 1
+
+
+def test_an_infinite_settling_plans_only_windows_from_rest():
+    """With no settling estimate, a maximum at 50 s gets one window from the run's start (exact), counted from
+    there; one at 100 s would need the whole run: a full run."""
+    (w,) = plan_windows(_reference([(50.0, 1.0)]), 26.0, START, math.inf, CUTOFF)
+    assert w.start.time_s == 0.0 and w.count_from_s == 0.0 and w.count_to_s == pytest.approx(50.115, abs=0.02)
+    assert plan_windows(_reference([(100.0, 1.0)]), 26.0, START, math.inf, CUTOFF) is None
+
+
+@pytest.mark.parametrize("cutoff_hz", [1.7, 3.0])
+def test_windows_end_on_the_time_grid(cutoff_hz):
+    """A filter tail that is not a whole number of steps (8 periods of 1.7 or 3 Hz): the window still ends on
+    the run's time grid (a run keeps its fixed step), at least a tail after its last hot instant."""
+    ref = _reference([(50.0, 1.0)])
+    (w,) = plan_windows(ref, 26.0, START, SETTLING, cutoff_hz)
+    steps = w.end_s / STEP
+    assert steps == pytest.approx(round(steps), abs=1e-9)
+    assert w.end_s - w.count_to_s == pytest.approx(8.0 / cutoff_hz, abs=STEP)

@@ -97,7 +97,8 @@ def test_a_restart_from_another_wind_speed_settles_within_its_settling_time(vehi
     case's ``restart_settling_s`` near the mean loads at u, plus the filter's transient, after its start to the
     filter's transient before its end, its filtered unloading equals the full run's at factor x u within 2e-6
     (largest seen 1.2e-6; the 20 ms step's own error is 1.5-3.4e-4). Three shipped vehicles whose slowest modes
-    decay at 0.39, 0.28 and 0.14 1/s near their critical wind (settling 25.6, 35.7 and 71 s); starts 20 s apart."""
+    decay at 0.39, 0.28 and 0.14 1/s near their critical wind (settling 25.6, 35.7 and 71 s); started at 10 s and,
+    where the run is long enough, at 30 s."""
     vehicle = load_vehicle(data_file("vehicles", vehicle_file))
     settings = CaseSettings(train_speed_ms=train_speed_kmh / 3.6, a_q_ms2=0.0, wind_side="right",
                             solver=default_scenario().solver)
@@ -121,19 +122,24 @@ def test_the_settling_follows_the_slowest_loaded_mode():
     """The default coach's slowest mode decays at 0.65 1/s at rest and at 0.39 1/s under the wind at its critical
     speed (the lateral bump stops closed); ten time constants of it are the settling (25.6 s)."""
     vehicle = default_vehicle()
+    loads = np.array([0.0, 4e4, -1e4, 2e4, 0.0, 0.0])
+    half = 0.5 * steady_loads(vehicle.aerodynamics, 260 / 3.6, 24.0, np.pi / 2, "right", 1.225)
+    with five_mass_case() as untouched:     # the same case without any rate computed: the reference
+        scenario, run_at = _turbulent(untouched, 260, 1)
+        run = run_at(24.0)
+        static_before = untouched.static_wheel_forces(loads, loads)
+        run_before = untouched.transient(run.history, 20.0).wheel_loads
     with five_mass_case() as case:
         zero = np.zeros(6)
-        assert case.slowest_decay_rate(zero, zero) == pytest.approx(0.65, abs=0.005)
-        half = 0.5 * steady_loads(vehicle.aerodynamics, 260 / 3.6, 24.0, np.pi / 2, "right", 1.225)
+        assert case.slowest_decay_rate(zero, zero) == pytest.approx(0.65, abs=0.005)    # before any run
         rate = case.slowest_decay_rate(half, half)
         assert rate == pytest.approx(0.39, abs=0.005)
         assert case.restart_settling_s(half, half) == pytest.approx(10.0 / rate)
-        # the initial values are untouched: a run from rest is the same before and after
-        scenario, run_at = _turbulent(case, 260, 1)
-        run = run_at(24.0)
-        before = case.transient(run.history, 20.0).wheel_loads
+        # no side effect on the static path or on a run from rest, before or after the first run
+        np.testing.assert_array_equal(case.static_wheel_forces(loads, loads), static_before)
+        np.testing.assert_array_equal(case.transient(run.history, 20.0).wheel_loads, run_before)
         case.slowest_decay_rate(half, half)
-        np.testing.assert_array_equal(case.transient(run.history, 20.0).wheel_loads, before)
+        np.testing.assert_array_equal(case.transient(run.history, 20.0).wheel_loads, run_before)
 
 
 def test_a_restart_leaves_the_static_path_at_rest():
