@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from assessment.wind_models import largest_filtered_unloading
 from vehicles.contract import RunState
 
 MARGIN = 0.05
@@ -118,9 +119,9 @@ class Reference:
     end_times_s: list
 
     def maximum(self, start_time_s: float) -> float:
-        """The largest filtered unloading from the assessment start on, over runs and running gears [-]."""
-        return max(float(f[t >= start_time_s].max()) for t, f in zip(self.time_s, self.filtered, strict=True)
-                   if (t >= start_time_s).any())
+        """The largest filtered unloading from the assessment start on, over runs and running gears [-]
+        (``assessment.wind_models.largest_filtered_unloading``, as the evaluation reads it)."""
+        return largest_filtered_unloading(self.time_s, self.filtered, start_time_s).value
 
 
 def plan_windows(ref: Reference, wind_speed_ms: float, start_time_s: float, settling_s: float,

@@ -275,8 +275,6 @@ class FiveMassCase(ExudynCase):
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False,
                  separate_anti_roll_bars: bool = False):
         super().__init__(settings, self.DEFAULT_TIME_STEP_S)
-        self._rest_state = None
-        """The initial values of a run from rest (the equilibrium without wind, with a_q), once solved."""
         mech = vehicle.mechanics
         self.handles = five_mass.build(self.mbs, mech, gravity=self.gravity, symbolic=symbolic,
                                        wheelset_bodies=wheelset_bodies,
@@ -396,23 +394,19 @@ class FiveMassCase(ExudynCase):
             Record the run's states this often (:attr:`CaseResult.states`).
         """
         mbs, h = self.mbs, self.handles
+        before = mbs.systemData.GetSystemState(exu.ConfigurationType.Initial) if start is not None else None
         if start is None:
-            if self._rest_state is not None:    # after a restart the initial values hold another state
-                mbs.systemData.SetSystemState(list(self._rest_state), configuration=exu.ConfigurationType.Initial)
             five_mass.set_car_loads(mbs, h, np.zeros(6), np.zeros(6))
             self.solve_static(self.static_settings, update_initial_values=True, what="initial static solution")
             if not self._plausible():
                 raise SimulationError("the initial static solution is not plausible (a body rotated by more than "
                                       f"{self.MAX_PLAUSIBLE_ROTATION_RAD} rad)")
-            if self._rest_state is None:
-                self._rest_state = tuple(mbs.systemData.GetSystemState(exu.ConfigurationType.Initial))
         try:
             states = self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0],
                                         start=start, state_period_s=state_period_s)
         finally:
-            if start is not None and self._rest_state is not None:   # the initial values back at rest
-                # (the static path and the next run start from them)
-                mbs.systemData.SetSystemState(list(self._rest_state), configuration=exu.ConfigurationType.Initial)
+            if before is not None:   # the initial values as they were (the static path and the next run start there)
+                mbs.systemData.SetSystemState(before, configuration=exu.ConfigurationType.Initial)
         data = [[mbs.GetSensorStoredData(s) for s in gear] for gear in self.sensors]
         time = self.uniform_time(data[0][0][:, 0], self.time_step_s)
         loads = np.empty((len(time), 2, 2))

@@ -3,6 +3,7 @@ same loads, and after ``restart_settling_s`` against the full run under other lo
 import dataclasses
 import math
 
+import exudyn as exu
 import numpy as np
 import pytest
 
@@ -51,7 +52,8 @@ def test_states_are_recorded_on_the_period_from_the_start():
         assert [s.time_s for s in result.states] == pytest.approx(np.arange(12.0))
         again = case.transient(run.history, 12.0)
         assert again.states == ()
-        np.testing.assert_array_equal(result.states[0].data[0], case._rest_state[0])
+        rest = case.mbs.systemData.GetSystemState(exu.ConfigurationType.Initial)     # the run's initial values
+        np.testing.assert_array_equal(result.states[0].data[0], rest[0])
 
 
 @pytest.mark.parametrize("train_speed_kmh, realisation, wind_ms", [(260, 1, 24.0), (400, 5, 19.0)])
