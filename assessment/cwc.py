@@ -12,12 +12,12 @@ from assessment.sweep import DEFAULT_START_METHOD, EXCEPTION_KIND, available_cpu
 from assessment.wind_models import wind_model
 
 CSV_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "critical_wind_speed_ms", "max_unloading",
-               "status", "critical_running_gear", "evaluations", "windowed_evaluations", "ci_low_ms", "ci_high_ms",
-               "realisations",
+               "status", "critical_running_gear", "evaluations", "windowed_evaluations", "retried_evaluations",
+               "ci_low_ms", "ci_high_ms", "realisations",
                "wind_speed_definition", "reference_wind_speed_ms", "margin_ms", "verdict", "reason")
 REALISATION_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "realisation", "critical_wind_speed_ms",
                        "max_unloading", "status", "critical_running_gear", "evaluations", "windowed_evaluations",
-                       "reason")
+                       "retried_evaluations", "reason")
 
 
 def wind_speed_definition(scenario) -> str:

@@ -65,6 +65,9 @@ class CWCPoint:
     realisations: int = 0
     windowed_evaluations: int = 0
     """Of ``evaluations``, those rerun in windows (``assessment.reruns``)."""
+    retried_evaluations: int = 0
+    """Of ``evaluations``, those whose run failed and was repeated with a smaller time step
+    (:data:`RETRY_STEP_FACTOR`)."""
 
     def as_dict(self) -> dict:
         """Plain mapping (for CSV/JSON)."""
@@ -83,6 +86,12 @@ def open_point_case(vehicle_data: VehicleData, scenario: Scenario, train_speed_m
     from vehicles.registry import open_case  # keeps this module importable without exudyn
     return open_case(model or scenario.model, vehicle_data, case_settings(scenario, train_speed_ms, a_q_ms2),
                      **options)
+
+
+RETRY_STEP_FACTOR = 0.5
+"""A transient run the model could not complete (a ``SimulationError``) is repeated once with its time step times
+this factor, on models that can reduce their step (``reduced_time_step``); a second failure fails the point with
+both reasons. A failed run is never read as an unloading."""
 
 
 class PointModel:
@@ -106,6 +115,7 @@ class PointModel:
         self.last = None
         self.places = {}
         self.windowed = 0
+        self.retried = 0
         self.windowed_reruns = (scenario.search.windowed_reruns and getattr(case, "restarts", False)
                                 and self.wind.reads_maximum_over_time and not self.static)
         self._reference = None
@@ -135,7 +145,7 @@ class PointModel:
         """Full runs of an evaluation: (dQ/Q0 per running gear, place of the maximum); they become ``last``
         and, with reruns in windows, their reference (none after a run that overturned)."""
         options = {"state_period_s": reruns.STATE_PERIOD_S} if self.windowed_reruns else {}
-        results = [self.case.transient(r.history, r.end_time_s, **options) for r in runs]
+        results = [self.transient(r.history, r.end_time_s, **options) for r in runs]
         self.last = (wind_speed_ms, runs, results)
         self._reference = None
         if self.windowed_reruns and not any(r.overturned for r in results):
@@ -143,6 +153,25 @@ class PointModel:
                                                [filtered_unloading(r, self.scenario) for r in results],
                                                [r.states for r in results], [r.end_time_s for r in runs])
         return self.wind.unloading_and_place(self.ctx, results)
+
+    def transient(self, history, end_time_s: float, **options):
+        """The case's transient run; a run that fails is repeated once with the time step times
+        :data:`RETRY_STEP_FACTOR` (where the model can reduce it), a second failure raises with both reasons."""
+        try:
+            return self.case.transient(history, end_time_s, **options)
+        except SimulationError as first:
+            reduced = getattr(self.case, "reduced_time_step", None)
+            if reduced is None:
+                raise
+            log.info("run failed (%s); repeated with the time step times %g", first, RETRY_STEP_FACTOR)
+            try:
+                with reduced(RETRY_STEP_FACTOR):
+                    result = self.case.transient(history, end_time_s, **options)
+            except SimulationError as second:
+                raise SimulationError(f"{first}; repeated with the time step times {RETRY_STEP_FACTOR:g}: "
+                                      f"{second}") from None
+            self.retried += 1
+            return result
 
     def _settling_s(self) -> float:
         """The case's restart settling near the steady loads of the reference's (mean) wind speed [s]; infinite
@@ -401,13 +430,14 @@ def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_km
                 if hasattr(case, "contact_view"):     # models with wheel-rail contact (the multibody car)
                     write_contact_view(contact_view_file(time_history_file), model)
     except SimulationError as err:
-        log.warning("point %s failed: %s", point, err)
+        log.warning("point %s failed: %s", point, err, exc_info=log.isEnabledFor(logging.DEBUG))
         return CWCPoint(**point, critical_wind_speed_ms=math.nan, max_unloading=math.nan, status="failed",
                         reason=f"{type(err).__name__}: {err}", evaluations=0, critical_running_gear="")
     gear = names[critical_gear(per_gear[res.wind_speed_ms])[0]] if res.wind_speed_ms in per_gear else ""
     return CWCPoint(**point, critical_wind_speed_ms=model.wind.reported_ms(scenario, res.wind_speed_ms),
                     max_unloading=res.unloading, status=res.status, reason=res.reason,
-                    evaluations=res.evaluations, critical_running_gear=gear, windowed_evaluations=model.windowed)
+                    evaluations=res.evaluations, critical_running_gear=gear, windowed_evaluations=model.windowed,
+                    retried_evaluations=model.retried)
 
 
 def write_time_histories(path: str | Path, model: PointModel, wind_speed_ms: float) -> None:

@@ -236,6 +236,7 @@ def run_record(result: CWCResult, inputs: Inputs, wall_s: float, command: Sequen
             "points": len(result.points), "failed_points": len(result.failures),
             "model_evaluations": sum(p.evaluations for p in result.points),
             "windowed_evaluations": sum(p.windowed_evaluations for p in result.points),
+            "retried_evaluations": sum(p.retried_evaluations for p in result.points),
             "wind_speed_definition": result.wind_speed_definition,
             "executor": result.executor, "jobs": result.jobs, "point_timeout_s": point_timeout_s,
             "sweep": None if sweep is None else {

@@ -186,7 +186,8 @@ def assemble_curve(points: Sequence[dict], records: Sequence, scenario: Scenario
         evaluations = sum(m.evaluations for m in members)
         base = dict(train_speed_kmh=v, a_q_ms2=a_q, wind_angle_deg=members[0].wind_angle_deg,
                     evaluations=evaluations, realisations=len(members),
-                    windowed_evaluations=sum(m.windowed_evaluations for m in members))
+                    windowed_evaluations=sum(m.windowed_evaluations for m in members),
+                    retried_evaluations=sum(m.retried_evaluations for m in members))
         if bad:
             reason = "; ".join(f"realisation {m.realisation}: {m.status} {m.reason}".strip() for m in bad[:3])
             curve.append(CWCPoint(**base, critical_wind_speed_ms=math.nan, max_unloading=math.nan,

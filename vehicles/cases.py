@@ -97,6 +97,12 @@ class ExudynCase:
     and that has ``restart_settling_s``, sets it)."""
     DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-5
     """The transient runs' Newton relative tolerance when ``solver.newton_relative_tolerance`` is None."""
+    ADAPT_INITIAL_RESIDUAL = True
+    """Exudyn's ``newton.adaptInitialResidual`` (its default True): when a step's first Newton iteration raises the
+    residual, that larger residual becomes the reference of the relative tolerance. Meant for steps that start
+    at a near-zero residual, it also lets a *diverging* iteration become its own reference, so that a step
+    can be accepted at a state far from any solution (a model sets False where that happens:
+    docs/multibody.md sec. 4)."""
 
     def __init__(self, settings: CaseSettings, default_time_step_s: float):
         self.settings = settings
@@ -135,6 +141,7 @@ class ExudynCase:
         ti.newton.modifiedNewtonContractivity = 0.1
         ti.newton.relativeTolerance = self.newton_relative_tolerance
         ti.newton.absoluteTolerance = self.solver.newton_absolute_tolerance
+        ti.newton.adaptInitialResidual = self.ADAPT_INITIAL_RESIDUAL
         ti.verboseMode = 0
         s.solution.file.write = False
         s.solution.sensors.writePeriod = sample_period_s or self.time_step_s
@@ -205,9 +212,28 @@ class ExudynCase:
                 self.mbs.SolveDynamic(self.dynamic_settings(end_time_s, sample_period_s, start_time_s))
         except (exu.SolverError, exu.InternalError) as err:   # InternalError: e.g. a singular Jacobian
             raise SimulationError(f"dynamic solver failed: {err}") from None
+        except ValueError as err:
+            # a user function refused a non-finite input (the contact law's NaN guard): a diverging Newton
+            # iteration, not a programming error, when the solver's current state is no longer finite
+            if np.isfinite(self.mbs.systemData.GetODE2Coordinates()).all():
+                raise
+            t = self.mbs.sys["dynamicSolver"].it.currentTime
+            raise SimulationError(f"dynamic solver diverged at t = {t:.4f} s (non-finite state: {err})") from None
         finally:
             self.mbs.SetPreStepUserFunction(0)
         return tuple(states)
+
+    @contextlib.contextmanager
+    def reduced_time_step(self, factor: float = 0.5):
+        """The case's transient runs with their time step times ``factor`` inside the block (the retry of a failed
+        evaluation, ``assessment.evaluation.PointModel``); output sampling and load histories are unchanged (the
+        loads are interpolated between their grid times)."""
+        before = self.time_step_s
+        self.time_step_s = before * factor
+        try:
+            yield self
+        finally:
+            self.time_step_s = before
 
     def uniform_time(self, time_s: np.ndarray, step_s: float) -> np.ndarray:
         """The exact sample grid of a fixed-step run; a run that reduced its step is an error."""

@@ -158,6 +158,10 @@ class CaseResult:
     states : tuple of RunState
         The states recorded during the run (``transient(..., state_period_s=...)`` of a model that can
         restart), in time order; empty otherwise.
+    diagnostics : dict
+        How the solver got through the run, where a model records it (the multibody car: ``reduced_steps``,
+        the steps Exudyn took below the nominal time step after a Newton failure, ``smallest_step_s``,
+        ``time_step_s``; ``overturning``: the evidence of an overturned run).
     """
 
     time_s: np.ndarray
@@ -167,6 +171,7 @@ class CaseResult:
     channels: dict = field(default_factory=dict)
     overturned: bool = False
     states: tuple = ()
+    diagnostics: dict = field(default_factory=dict)
 
 
 class VehicleCase(Protocol):

@@ -693,7 +693,8 @@ class RunReport:
                            ("jobs", "worker processes"),
                            ("point_timeout_s", "point timeout [s]"), ("points", "points"),
                            ("failed_points", "points without result"), ("model_evaluations", "model evaluations"),
-                           ("windowed_evaluations", "of them rerun in windows")):
+                           ("windowed_evaluations", "of them rerun in windows"),
+                           ("retried_evaluations", "of them repeated with a smaller time step")):
             if key in run:
                 items.append((label, rv(run[key], key)))
         sweep = run.get("sweep")

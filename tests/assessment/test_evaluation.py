@@ -43,3 +43,56 @@ def test_the_command_line_reports_a_programming_error_as_internal(monkeypatch, t
     assert run_cwc.main(["--speeds-kmh", "200", "--aq", "0", "--jobs", "1", "--no-plot", "--quiet", "--resume",
                          "--out", str(out)]) == 0
     assert json.loads((out / "run.json").read_text())["complete"] is True
+
+
+class _FlakyCase:
+    """A case whose transient run fails until its time step is reduced (``fails_at_steps``)."""
+
+    def __init__(self, fails_at_steps):
+        self.time_step_s, self.fails_at_steps, self.calls = 0.01, fails_at_steps, []
+
+    def transient(self, history, end_time_s, **options):
+        self.calls.append(self.time_step_s)
+        if any(abs(self.time_step_s - h) < 1e-12 for h in self.fails_at_steps):
+            from vehicles.contract import SimulationError
+            raise SimulationError(f"diverged at step {self.time_step_s:g}")
+        return ("result", self.time_step_s)
+
+    def reduced_time_step(self, factor):
+        import contextlib
+
+        @contextlib.contextmanager
+        def reduced():
+            before = self.time_step_s
+            self.time_step_s = before * factor
+            try:
+                yield self
+            finally:
+                self.time_step_s = before
+        return reduced()
+
+
+def _model_on(case):
+    from assessment.evaluation import PointModel
+    model = PointModel.__new__(PointModel)
+    model.case, model.retried = case, 0
+    return model
+
+
+def test_a_failed_run_is_repeated_once_with_half_the_step():
+    from assessment.evaluation import RETRY_STEP_FACTOR
+    case = _FlakyCase(fails_at_steps=(0.01,))
+    model = _model_on(case)
+    assert model.transient(None, 1.0) == ("result", 0.01 * RETRY_STEP_FACTOR)
+    assert case.calls == [0.01, 0.01 * RETRY_STEP_FACTOR] and model.retried == 1
+    assert case.time_step_s == 0.01                        # the case's own step afterwards
+
+
+def test_a_run_failing_twice_fails_with_both_reasons():
+    from vehicles.contract import SimulationError
+    case = _FlakyCase(fails_at_steps=(0.01, 0.005))
+    model = _model_on(case)
+    with pytest.raises(SimulationError, match=r"diverged at step 0.01; repeated with the time step times 0.5: "
+                                              r"diverged at step 0.005"):
+        model.transient(None, 1.0)
+    assert model.retried == 0 and case.time_step_s == 0.01

@@ -168,6 +168,10 @@ class MultibodyCase(ExudynCase):
     """
 
     has_static_path = False
+    ADAPT_INITIAL_RESIDUAL = False
+    """Exudyn's default (True) accepted diverged steps as converged when a wheel crossed the contact-point jump
+    of S1002 / UIC 60 within a step (docs/multibody.md sec. 4); with False such a step fails and Exudyn
+    halves it."""
 
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, backend: str = "auto",
                  contact: str = "wheel_rail", running_gear: str | None = None, graphics: bool = False):
@@ -191,6 +195,11 @@ class MultibodyCase(ExudynCase):
         self.static_wheel_forces_ = self._current_wheel_forces()          # (n_ws, 2) right, left
         self.static_wheel_loads = windward_lee(self._per_gear(self.static_wheel_forces_), self.sign)
         car.set_gravity(self.mbs, h, self.sign * settings.a_q_ms2, self.gravity)
+        # the start of every transient run: the equilibrium under gravity and a_q, solved once, so that a run is
+        # a function of its inputs only (a static solution started from the last one's end would differ in the
+        # last bits, and a run near a hard step can amplify such a difference: docs/multibody.md sec. 4)
+        self.solve_static(self.static_settings, update_initial_values=True, what="initial static solution")
+        self.start_state = self.mbs.systemData.GetSystemState(exu.ConfigurationType.Initial)
         self.last_run = None
 
     # -- static ----------------------------------------------------------------------------------------
@@ -242,7 +251,8 @@ class MultibodyCase(ExudynCase):
         """
         mbs, h = self.mbs, self.handles
         car.set_car_loads(mbs, h, np.zeros(6), np.zeros(6))
-        self.solve_static(self.static_settings, update_initial_values=True, what="initial static solution")
+        for configuration in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):   # sample 0 reads Current
+            mbs.systemData.SetSystemState(self.start_state, configuration=configuration)
         sampler = _Sampler(self, int(round(self.sample_period_s / self.time_step_s)))
         sampler.record(0.0)
         mbs.SetPostStepUserFunction(sampler)
@@ -251,13 +261,19 @@ class MultibodyCase(ExudynCase):
         t0, c0 = time.perf_counter(), time.process_time()
         try:
             self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0], self.sample_period_s)
+            if sampler.failure is not None:        # the sampler stopped a run whose state is not the car's
+                raise SimulationError(sampler.failure)
         except SimulationError as err:
             # a fast load (a gust) tips the car over before the lift-off has lasted LIFT_HOLD_S: the solver
             # then finds no equilibrium (its last steps may already hold a diverging state). With the
-            # windward wheels lifted just before, it is the same end: the run is kept up to the last
-            # lifted sample
-            if not sampler.truncate_at_lift_off(OVERTURN_WINDOW_S):
+            # evidence of an overturning just before (windward wheels lifted, the lee wheels carrying the
+            # running gear's load, the car body rolling to the lee side), it is the same end: the run is kept
+            # up to the last lifted sample. Without that evidence the failure is the run's result
+            if sampler.failure is not None:
                 raise
+            if sampler.stopped_at is None and not sampler.truncate_at_lift_off(OVERTURN_WINDOW_S):
+                raise SimulationError(f"{err} (at t = {sampler.solver_time():.4f} s; {sampler.describe_end()})") \
+                    from None
             log.info("run ended at t = %.2f s: no equilibrium with the windward wheels lifted (overturning): %s",
                      sampler.stopped_at, err)
         finally:
@@ -265,8 +281,7 @@ class MultibodyCase(ExudynCase):
             car.set_spin_locks(mbs, h, True)
         t1, c1 = time.perf_counter(), time.process_time()
         if sampler.stopped_at is not None:
-            log.info("run ended at t = %.2f s: windward wheels lifted for %.1f s (overturning)", sampler.stopped_at,
-                     LIFT_HOLD_S)
+            log.info("run ended at t = %.2f s: overturning (%s)", sampler.stopped_at, sampler.evidence)
         run = sampler.arrays()
         self.last_timing = {"solve_s": t1 - t0, "solve_cpu_s": c1 - c0, "postprocess_s": time.perf_counter() - t1}
         times = self.uniform_time(run["time"], self.sample_period_s)
@@ -274,9 +289,17 @@ class MultibodyCase(ExudynCase):
         if not np.isfinite(forces).all():
             raise SimulationError("transient run produced non-finite wheel forces")
         self.last_run = dict(run, time=times, forces=forces)
+        diagnostics = {"time_step_s": self.time_step_s, "reduced_steps": sampler.reduced_steps,
+                       "smallest_step_s": sampler.smallest_step_s}
+        if sampler.evidence:
+            diagnostics["overturning"] = sampler.evidence
+        if sampler.reduced_steps:
+            log.info("Exudyn reduced the step %d times (smallest %.3g s) after Newton failures", sampler.reduced_steps,
+                     sampler.smallest_step_s)
         return CaseResult(times, np.ascontiguousarray(windward_lee(self._per_gear(forces), self.sign)),
                           self.static_wheel_loads, np.ascontiguousarray(windward_lee(forces, self.sign)),
-                          self._channels(run, times), overturned=sampler.stopped_at is not None)
+                          self._channels(run, times), overturned=sampler.stopped_at is not None,
+                          diagnostics=diagnostics)
 
     def _channels(self, run, times) -> dict:
         s = self.sign
@@ -374,15 +397,21 @@ def _linear_loads(mbs, springs, contact_distance):
 LIFT_FRACTION = 0.01
 """A running gear's windward wheels count as lifted when their vertical force is below this fraction
 of their static value Q0 (dQ/Q0 > 0.99)."""
+LEE_LOAD_FRACTION = 0.5
+"""... and only while the same gear's lee wheels carry at least this fraction of the gear's static load (windward
+plus lee Q0): in an overturning the car's weight moves onto the lee wheels. A gear whose wheels all carry
+(almost) nothing has not tipped over: a wheelset has left its rails (a diverging step), which is a failure."""
 LIFT_HOLD_S = 0.5
-"""A run ends when the windward wheels of a running gear have stayed lifted this long [s]: the car
-is overturning (no equilibrium exists beyond; the solver diverges about a second later), and the
-unloading has been 1 for a full period of the 2 Hz filter, so the filtered unloading shows it."""
+"""A run ends when the windward wheels of a running gear have stayed lifted this long [s], with the car body's
+roll to the lee side growing: the car is overturning (no equilibrium exists beyond; the solver diverges about a
+second later), and the unloading has been 1 for a full period of the 2 Hz filter, so the filtered unloading
+shows it."""
 
 
 OVERTURN_WINDOW_S = 0.1
-"""A solver failure within this time after a sample with a running gear's windward wheels lifted ends the
-run as overturned (the car tips over faster than :data:`LIFT_HOLD_S`)."""
+"""A solver failure within this time after a sample with a running gear's windward wheels lifted (as above), the
+car body's roll to the lee side growing over this time before it, ends the run as overturned (the car tips over
+faster than :data:`LIFT_HOLD_S`)."""
 
 
 def _resample(times: np.ndarray, values: np.ndarray, grid: np.ndarray, nearest: bool = False) -> np.ndarray:
@@ -397,16 +426,22 @@ def _resample(times: np.ndarray, values: np.ndarray, grid: np.ndarray, nearest: 
 
 
 class _Sampler:
-    """Post-step function that keeps the state every ``every`` steps and stops the run at overturning.
+    """Post-step function that keeps the state every ``every`` steps, stops the run at overturning and refuses
+    states that are not the car's.
 
     Per sample it stores the global coordinate vectors and the contact law's outputs (one call of the
-    element's ``loads``); the contact kinematics are evaluated after the run (:meth:`arrays`).
+    element's ``loads``); the contact kinematics are evaluated after the run (:meth:`arrays`). A sample with a
+    non-finite state, a wheelset beyond the contact table's lateral range against its track (off its rails),
+    or a running gear whose wheels all carry nothing ends the run with :attr:`failure` set (the case raises a
+    SimulationError naming it): such a state comes from a diverging step, never from an overturning. It also
+    counts the steps Exudyn reduced below the nominal step after Newton failures (:attr:`reduced_steps`).
     """
 
     def __init__(self, case: MultibodyCase, every: int):
         self.case, self.every, self.last = case, max(int(every), 1), 0
         self.inv_h = 1.0 / case.time_step_s
         h, mbs = case.handles, case.mbs
+        self.mbs = mbs
         self.get_q, self.get_qt = mbs.systemData.GetODE2Coordinates, mbs.systemData.GetODE2Coordinates_t
         index = mbs.GetNodeODE2Index
         self.car_index = index(h.nodes["car_body"])
@@ -415,20 +450,54 @@ class _Sampler:
         def references(nodes):
             return np.array([mbs.GetNode(n)["referenceCoordinates"][:3] for n in nodes], dtype=float)
         self.ws_ref, self.tr_ref = references(h.nodes["wheelsets"]), references(h.nodes["track_bodies"])
+        # lateral offset wheelset - track body in the reference configuration, and the contact table's range
+        self.y_offset = (self.ws_ref[:, 1] - self.tr_ref[:, 1]).tolist()
+        self.y_ws = [int(i) + 1 for i in self.ws_index]
+        self.y_tr = [int(i) + 1 for i in self.tr_index]
+        self.y_max = min(abs(float(case.table.u[0])), abs(float(case.table.u[-1])))
         self.linear = None if case.contact_kind == "wheel_rail" else (h.contact, case.mech.contact_distance)
         if self.linear is None:
             self.vc = h.contact.contact
             self.vc_index = np.concatenate([np.arange(index(n), index(n) + (1 if mbs.GetNode(n)["nodeType"] == "1D"
                                                                              else 6)) for n in h.contact.nodes])
         side = 0 if case.sign > 0 else 1                       # windward wheel: right for wind from the right
-        self.windward = _Q_RIGHT + side
+        self.windward, self.lee = _Q_RIGHT + side, _Q_RIGHT + 1 - side
         n = case.mb.wheelsets_per_bogie
         self.gears = [range(g * n, (g + 1) * n) for g in range(2)]
-        self.lift_limit = [LIFT_FRACTION * q for q in case.static_wheel_loads[:, 0]]
+        q0 = case.static_wheel_loads
+        self.lift_limit = [LIFT_FRACTION * q for q in q0[:, 0]]
+        self.gear_load = [float(q0[g].sum()) for g in range(len(q0))]
         self.hold_steps = int(round(LIFT_HOLD_S / case.sample_period_s))
+        self.window_samples = max(1, int(round(OVERTURN_WINDOW_S / case.sample_period_s)))
         self.lifted = 0
         self.stopped_at = None
-        self.times, self.q, self.qt, self.loads, self.lift_flags = [], [], [], [], []
+        self.failure = None
+        self.evidence = ""
+        self.reduced_steps, self.smallest_step_s = 0, case.time_step_s
+        self.it = None
+        self.times, self.q, self.qt, self.loads, self.lift_flags, self.lifted_gear = [], [], [], [], [], []
+        self.roll = []
+
+    def _refuse(self, t: float, q, loads) -> str | None:
+        """Why the state at t is not the car's (None: it is)."""
+        if not (np.isfinite(q).all() and np.isfinite(loads).all()):
+            return f"the state became non-finite at t = {t:.4f} s (a diverging step)"
+        for k, (iw, it, off) in enumerate(zip(self.y_ws, self.y_tr, self.y_offset)):
+            dy = q[iw] - q[it] + off
+            if abs(dy) > self.y_max:
+                return (f"wheelset {k + 1} left its rails at t = {t:.4f} s ({1e3 * dy:.1f} mm against its track, "
+                        f"beyond the contact table's +-{1e3 * self.y_max:.0f} mm): a diverging step")
+        for g, gear in enumerate(self.gears):
+            total = sum(loads[k][self.windward] + loads[k][self.lee] for k in gear)
+            if total < LIFT_FRACTION * self.gear_load[g]:
+                before = ""
+                if self.loads:
+                    was = sum(self.loads[-1][k][self.windward] + self.loads[-1][k][self.lee] for k in gear)
+                    before = f", {was / 1e3:.1f} kN at t = {self.times[-1]:.4f} s"
+                return (f"all wheels of running gear {g + 1} unloaded at t = {t:.4f} s (they carry "
+                        f"{total / 1e3:.3g} kN{before}): a wheelset thrown off its rails by a diverging step, "
+                        "not an overturning")
+        return None
 
     def record(self, t: float) -> bool:
         q, qt = self.get_q(), self.get_qt()
@@ -436,35 +505,84 @@ class _Sampler:
             loads = self.vc.loads(q[self.vc_index].tolist(), qt[self.vc_index].tolist())
         else:
             loads = _linear_loads(self.case.mbs, *self.linear)
+        refused = self._refuse(t, q, loads)
+        if refused is not None:
+            # at the very end of a real overturning all wheels may be unloaded too, after the evidence
+            if not self.truncate_at_lift_off(OVERTURN_WINDOW_S):
+                self.failure = refused
+            return False
         self.times.append(t)
         self.q.append(q)
         self.qt.append(qt)
         self.loads.append(loads)
-        w = self.windward
-        lifted = any(sum(loads[k][w] for k in gear) < limit for gear, limit in zip(self.gears, self.lift_limit))
-        self.lift_flags.append(1.0 if lifted else 0.0)
-        if lifted:
+        self.roll.append(-self.case.sign * float(q[self.car_index + 3]))
+        w, lee = self.windward, self.lee
+        gear = -1
+        for g, (ks, limit) in enumerate(zip(self.gears, self.lift_limit)):
+            if (sum(loads[k][w] for k in ks) < limit
+                    and sum(loads[k][lee] for k in ks) >= LEE_LOAD_FRACTION * self.gear_load[g]):
+                gear = g
+                break
+        self.lift_flags.append(1.0 if gear >= 0 else 0.0)
+        self.lifted_gear.append(gear)
+        if gear >= 0:
             self.lifted += 1
-            if self.lifted > self.hold_steps:
+            first = len(self.times) - self.lifted
+            if self.lifted > self.hold_steps and self.roll[-1] > self.roll[first]:
                 self.stopped_at = t
+                self.evidence = self._evidence(first, len(self.times) - 1)
                 return False
         else:
             self.lifted = 0
         return True
 
+    def _evidence(self, first: int, last: int) -> str:
+        g = self.lifted_gear[last]
+        lee = sum(self.loads[last][k][self.lee] for k in self.gears[g])
+        return (f"windward wheels of running gear {g + 1} lifted (Q < {LIFT_FRACTION:.0%} of Q0) from "
+                f"t = {self.times[first]:.2f} s to {self.times[last]:.2f} s, its lee wheels carrying "
+                f"{lee / self.gear_load[g]:.0%} of its static load, car-body roll to the lee side growing from "
+                f"{1e3 * self.roll[first]:.1f} to {1e3 * self.roll[last]:.1f} mrad")
+
+    def solver_time(self) -> float:
+        return float(self.mbs.sys["dynamicSolver"].it.currentTime)
+
+    def describe_end(self) -> str:
+        """The last sample before a failure, for its message."""
+        if not self.times:
+            return "no sample"
+        g = [sum(self.loads[-1][k][self.windward] for k in ks) / 1e3 for ks in self.gears]
+        return (f"last sample t = {self.times[-1]:.4f} s, windward wheel loads per running gear "
+                + ", ".join(f"{x:.1f}" for x in g) + " kN")
+
     def truncate_at_lift_off(self, window_s: float) -> bool:
-        """After a solver failure: keep the samples up to the last one with lifted windward wheels, if it
-        lies within ``window_s`` of the last sample, and mark the run stopped there (True); else False."""
+        """After a solver failure: keep the samples up to the last one with lifted windward wheels (lee wheels
+        carrying the gear's load), if it lies within ``window_s`` of the last sample and the car body's roll to
+        the lee side grew over the ``window_s`` before it, and mark the run stopped there (True); else False."""
         lifted = [i for i, f in enumerate(self.lift_flags) if f and self.times[-1] - self.times[i] <= window_s]
         if not lifted:
             return False
-        keep = lifted[-1] + 1
-        for name in ("times", "q", "qt", "loads", "lift_flags"):
+        last = lifted[-1]
+        before = max(0, last - self.window_samples)
+        if not self.roll[last] > self.roll[before]:
+            return False
+        first = last
+        while first > 0 and self.lift_flags[first - 1]:
+            first -= 1
+        self.evidence = self._evidence(first, last) + "; then no equilibrium (solver failure)"
+        keep = last + 1
+        for name in ("times", "q", "qt", "loads", "lift_flags", "lifted_gear", "roll"):
             del getattr(self, name)[keep:]
         self.stopped_at = self.times[-1]
         return True
 
     def __call__(self, mbs, t):
+        if self.it is None:
+            self.it = mbs.sys["dynamicSolver"].it      # the running solver's iteration data (about 0.3 us a read)
+        step = self.it.currentStepSize
+        if step < self.case.time_step_s * (1 - 1e-9):
+            self.reduced_steps += 1
+            self.smallest_step_s = min(self.smallest_step_s, step)
         # a sample at the first step that reaches the next sample time; after a step reduction (a Newton
         # failure: Exudyn halves the step and may keep it) the steps no longer land on the sample grid,
         # so the samples keep their own times and are interpolated onto the grid afterwards (arrays())

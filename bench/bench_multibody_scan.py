@@ -1,0 +1,173 @@
+#!/usr/bin/env python3
+"""Scan of the multibody car's transient evaluations over the wind speed (docs/multibody.md sec. 4).
+
+Gust (Chinese hat, a_q = 0): per train speed, ``--n`` mean wind speeds drawn with a fixed seed between 0.6 and
+1.1 of the point's gust critical wind speed, estimated by the quasi-static guess of the search (the transient
+root lies 1-6 % from it); stochastic (realisation 0): ``--stochastic-n`` mean wind speeds at each of
+``--stochastic-speeds`` between 0.8 and 1.05 of its estimate. Each speed's evaluations run in one case in the
+drawn (unsorted) order, so each run follows an unrelated one.
+
+Checked, and printed as JSON:
+
+* ``failures``: evaluations that raised (none allowed);
+* ``overturned_below_critical``: evaluations ending as overturned below the smallest scanned wind speed whose
+  unloading reached the 0.9 limit without overturning (none allowed);
+* ``envelope_violations``: per running gear, sorted by wind speed, a value below its lower neighbour or above its
+  upper neighbour by more than ``tolerance`` (the unloading grows with the wind speed);
+* ``tolerance``: derived in the run, twice the largest difference between the evaluation at the model's step
+  and at half of it over every ``--check-every``-th point (each of two neighbours carries its own step error).
+
+Run: ``python bench/bench_multibody_scan.py [--jobs 2] [--vehicle ngt_like_intermediate.yaml] [--quick]``.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import platform
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
+
+import numpy as np
+
+LIMIT = 0.9
+
+
+def _inputs(vehicle: str | None, wind: str):
+    from assessment.inputs import Overrides, load_inputs
+    from assessment.resources import data_file
+    file = None if vehicle is None else (vehicle if Path(vehicle).exists() else data_file("vehicles", vehicle))
+    return load_inputs(vehicle_file=file, overrides=Overrides(model="multibody", wind=wind, a_q_ms2=(0.0,)))
+
+
+def _estimate(inp, speed_kmh: float, realisation: int) -> float:
+    from assessment.evaluation import PointModel, _quasi_static_start, open_point_case
+    from wind.units import kmh_to_ms
+    v = kmh_to_ms(speed_kmh)
+    with open_point_case(inp.vehicle, inp.scenario, v, 0.0) as case:
+        model = PointModel(case, inp.vehicle, inp.scenario, v, realisation)
+        return float(_quasi_static_start(case, inp.vehicle, inp.scenario, model.ctx, 0.0)[0])
+
+
+def _evaluate(inp, speed_kmh, winds, realisation, time_step_s=None):
+    from assessment.evaluation import PointModel, open_point_case
+    from vehicles.contract import SimulationError
+    from wind.units import kmh_to_ms
+    scenario = inp.scenario
+    if time_step_s is not None:
+        scenario = dataclasses.replace(scenario, solver=dataclasses.replace(scenario.solver, time_step_s=time_step_s))
+    v = kmh_to_ms(speed_kmh)
+    out = []
+    with open_point_case(inp.vehicle, scenario, v, 0.0) as case:
+        model = PointModel(case, inp.vehicle, scenario, v, realisation)
+        for u in winds:
+            row = {"wind_speed_ms": float(u)}
+            try:
+                row["unloading"] = [float(x) for x in model(u)]
+                results = model.last[2]
+                row["overturned"] = any(r.overturned for r in results)
+                row["reduced_steps"] = sum(r.diagnostics.get("reduced_steps", 0) for r in results)
+            except SimulationError as err:
+                row["error"] = str(err)
+            out.append(row)
+        row_retried = model.retried
+    return out, row_retried
+
+
+def scan_speed(task: dict) -> dict:
+    """One train speed: the drawn evaluations, and every ``check_every``-th again at half the step."""
+    inp = _inputs(task["vehicle"], task["wind"])
+    realisation = task["realisation"]
+    t0 = time.perf_counter()
+    estimate = _estimate(inp, task["speed_kmh"], realisation)
+    lo, hi = task["range"]
+    rng = np.random.default_rng(task["seed"])
+    winds = rng.uniform(lo * estimate, hi * estimate, task["n"])
+    rows, retried = _evaluate(inp, task["speed_kmh"], winds, realisation)
+    order = np.argsort(winds)
+    check = [float(winds[i]) for i in order[::task["check_every"]]]
+    step = inp.vehicle.vehicle.multibody.time_step_s
+    half, _ = _evaluate(inp, task["speed_kmh"], check, realisation, time_step_s=0.5 * step)
+    full = {r["wind_speed_ms"]: r for r in rows}
+    step_error = [float(np.max(np.abs(np.subtract(full[h["wind_speed_ms"]]["unloading"], h["unloading"]))))
+                  for h in half if "unloading" in h and "unloading" in full[h["wind_speed_ms"]]
+                  and not h["overturned"] and not full[h["wind_speed_ms"]]["overturned"]]
+    return {"wind": task["wind"], "speed_kmh": task["speed_kmh"], "realisation": realisation,
+            "estimate_ms": estimate, "rows": rows, "retried_evaluations": retried,
+            "half_step_errors": step_error, "seconds": time.perf_counter() - t0}
+
+
+def judge(scans: list) -> dict:
+    """The checks of the module docstring over the scans of one run."""
+    errors = [e for s in scans for e in s["half_step_errors"]]
+    tolerance = 2.0 * max(errors) if errors else float("nan")
+    failures, early, violations = [], [], []
+    for s in scans:
+        rows = sorted(s["rows"], key=lambda r: r["wind_speed_ms"])
+        failures += [{"speed_kmh": s["speed_kmh"], **r} for r in rows if "error" in r]
+        good = [r for r in rows if "unloading" in r]
+        reached = [r["wind_speed_ms"] for r in good if max(r["unloading"]) >= LIMIT and not r["overturned"]]
+        critical = min(reached) if reached else float("inf")
+        early += [{"speed_kmh": s["speed_kmh"], "wind_speed_ms": r["wind_speed_ms"]} for r in good
+                  if r["overturned"] and r["wind_speed_ms"] < critical]
+        smooth = [r for r in good if not r["overturned"]]
+        for i, r in enumerate(smooth):
+            for g in range(len(r["unloading"])):
+                below = smooth[i - 1]["unloading"][g] if i > 0 else -np.inf
+                above = smooth[i + 1]["unloading"][g] if i + 1 < len(smooth) else np.inf
+                x = r["unloading"][g]
+                if x < below - tolerance or x > above + tolerance:
+                    violations.append({"speed_kmh": s["speed_kmh"], "wind_speed_ms": r["wind_speed_ms"], "gear": g,
+                                       "value": x, "below": below, "above": above})
+    evaluations = sum(len(s["rows"]) for s in scans)
+    return {"evaluations": evaluations, "failures": failures, "overturned_below_critical": early,
+            "envelope_violations": violations, "tolerance": tolerance,
+            "largest_half_step_error": max(errors) if errors else None,
+            "retried_evaluations": sum(s["retried_evaluations"] for s in scans),
+            "evaluations_with_reduced_steps": sum(1 for s in scans for r in s["rows"] if r.get("reduced_steps"))}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--speeds", default="120,190,260,330,400", help="gust train speeds [km/h]")
+    p.add_argument("--n", type=int, default=30, help="gust wind speeds per train speed")
+    p.add_argument("--stochastic-speeds", default="200,300", help="stochastic train speeds [km/h] ('' for none)")
+    p.add_argument("--stochastic-n", type=int, default=10)
+    p.add_argument("--check-every", type=int, default=5, help="every k-th point also at half the step")
+    p.add_argument("--seed", type=int, default=2026)
+    p.add_argument("--vehicle", default=None, help="vehicle file (default: the shipped default)")
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--quick", action="store_true", help="2 gust speeds x 8, no stochastic (a smoke run)")
+    args = p.parse_args(argv)
+    speeds = [float(x) for x in args.speeds.split(",") if x]
+    sto = [float(x) for x in args.stochastic_speeds.split(",") if x]
+    n, sn = args.n, args.stochastic_n
+    if args.quick:
+        speeds, n, sto = speeds[1:3], 8, []
+    tasks = [{"wind": "chinese_hat", "speed_kmh": v, "n": n, "seed": args.seed + i, "range": (0.6, 1.1),
+              "realisation": -1, "vehicle": args.vehicle, "check_every": args.check_every}
+             for i, v in enumerate(speeds)]
+    tasks += [{"wind": "stochastic", "speed_kmh": v, "n": sn, "seed": args.seed + 100 + i, "range": (0.8, 1.05),
+               "realisation": 0, "vehicle": args.vehicle, "check_every": args.check_every}
+              for i, v in enumerate(sto)]
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        scans = list(pool.map(scan_speed, tasks))
+    verdict = judge(scans)
+    out = {"bench": "multibody_scan", "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+           "machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
+           "vehicle": args.vehicle or "default", "seed": args.seed, "wall_s": round(time.perf_counter() - t0, 1),
+           **verdict, "scans": scans}
+    print(json.dumps(out, indent=1))
+    ok = not (verdict["failures"] or verdict["overturned_below_critical"] or verdict["envelope_violations"])
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
