@@ -12,10 +12,14 @@ Checked, and printed as JSON:
 * ``failures``: evaluations that raised (none allowed);
 * ``overturned_below_critical``: evaluations ending as overturned below the smallest scanned wind speed whose
   unloading reached the 0.9 limit without overturning (none allowed);
-* ``envelope_violations``: per running gear, sorted by wind speed, a value below its lower neighbour or above its
-  upper neighbour by more than ``tolerance`` (the unloading grows with the wind speed);
+* ``limit_crossings``: evaluations below the 0.9 limit at a wind speed above one that reached it (none
+  allowed: the search's bracket must be right);
+* ``envelope_violations``: per running gear, sorted by wind speed, over the evaluations up to
+  :data:`SMOOTH_LIMIT`, a value below its lower neighbour or above its upper neighbour by more than ``tolerance``
+  (the unloading grows with the wind speed);
 * ``tolerance``: derived in the run, twice the largest difference between the evaluation at the model's step
-  and at half of it over every ``--check-every``-th point (each of two neighbours carries its own step error).
+  and at half of it over every ``--check-every``-th point up to :data:`SMOOTH_LIMIT` (each of two neighbours
+  carries its own step error).
 
 Run: ``python bench/bench_multibody_scan.py [--jobs 2] [--vehicle ngt_like_intermediate.yaml] [--quick]``.
 """
@@ -34,9 +38,19 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 
+import contextlib
+
 import numpy as np
 
+with contextlib.redirect_stdout(sys.stderr):   # Exudyn's import note: stdout carries the JSON only
+    import exudyn  # noqa: F401
+
 LIMIT = 0.9
+SMOOTH_LIMIT = 0.95
+"""The envelope and the step-halving tolerance cover evaluations up to this unloading: beyond it the windward
+wheels lift off and land again within the gust (dQ/Q0 at 1 for parts of a second), and the filtered maximum of
+such a run is no smooth function of the wind speed (docs/multibody.md sec. 4); there the scan checks only that
+every evaluation stays at the limit."""
 
 
 def _inputs(vehicle: str | None, wind: str):
@@ -96,18 +110,22 @@ def scan_speed(task: dict) -> dict:
     half, _ = _evaluate(inp, task["speed_kmh"], check, realisation, time_step_s=0.5 * step)
     full = {r["wind_speed_ms"]: r for r in rows}
     step_error = [float(np.max(np.abs(np.subtract(full[h["wind_speed_ms"]]["unloading"], h["unloading"]))))
-                  for h in half if "unloading" in h and "unloading" in full[h["wind_speed_ms"]]
-                  and not h["overturned"] and not full[h["wind_speed_ms"]]["overturned"]]
+                  for h in half if _smooth(h) and _smooth(full[h["wind_speed_ms"]])]
     return {"wind": task["wind"], "speed_kmh": task["speed_kmh"], "realisation": realisation,
             "estimate_ms": estimate, "rows": rows, "retried_evaluations": retried,
             "half_step_errors": step_error, "seconds": time.perf_counter() - t0}
+
+
+def _smooth(row) -> bool:
+    """A row of the range where the unloading is a smooth function of the wind speed (:data:`SMOOTH_LIMIT`)."""
+    return "unloading" in row and not row["overturned"] and max(row["unloading"]) <= SMOOTH_LIMIT
 
 
 def judge(scans: list) -> dict:
     """The checks of the module docstring over the scans of one run."""
     errors = [e for s in scans for e in s["half_step_errors"]]
     tolerance = 2.0 * max(errors) if errors else float("nan")
-    failures, early, violations = [], [], []
+    failures, early, violations, crossings = [], [], [], []
     for s in scans:
         rows = sorted(s["rows"], key=lambda r: r["wind_speed_ms"])
         failures += [{"speed_kmh": s["speed_kmh"], **r} for r in rows if "error" in r]
@@ -116,21 +134,52 @@ def judge(scans: list) -> dict:
         critical = min(reached) if reached else float("inf")
         early += [{"speed_kmh": s["speed_kmh"], "wind_speed_ms": r["wind_speed_ms"]} for r in good
                   if r["overturned"] and r["wind_speed_ms"] < critical]
-        smooth = [r for r in good if not r["overturned"]]
+        above = [r for r in good if r["overturned"] or max(r["unloading"]) >= LIMIT]
+        if above:     # above the first evaluation at the limit every evaluation stays at it (the search's bracket)
+            first = min(r["wind_speed_ms"] for r in above)
+            crossings += [{"speed_kmh": s["speed_kmh"], "wind_speed_ms": r["wind_speed_ms"], "value": r["unloading"]}
+                          for r in good if r["wind_speed_ms"] > first and r not in above]
+        smooth = [r for r in good if _smooth(r)]
         for i, r in enumerate(smooth):
             for g in range(len(r["unloading"])):
-                below = smooth[i - 1]["unloading"][g] if i > 0 else -np.inf
-                above = smooth[i + 1]["unloading"][g] if i + 1 < len(smooth) else np.inf
+                low = smooth[i - 1]["unloading"][g] if i > 0 else -np.inf
+                high = smooth[i + 1]["unloading"][g] if i + 1 < len(smooth) else np.inf
                 x = r["unloading"][g]
-                if x < below - tolerance or x > above + tolerance:
+                if x < low - tolerance or x > high + tolerance:
                     violations.append({"speed_kmh": s["speed_kmh"], "wind_speed_ms": r["wind_speed_ms"], "gear": g,
-                                       "value": x, "below": below, "above": above})
+                                       "value": x, "below": low, "above": high})
     evaluations = sum(len(s["rows"]) for s in scans)
     return {"evaluations": evaluations, "failures": failures, "overturned_below_critical": early,
-            "envelope_violations": violations, "tolerance": tolerance,
-            "largest_half_step_error": max(errors) if errors else None,
+            "limit_crossings": crossings, "envelope_violations": violations, "tolerance": tolerance,
+            "smooth_limit": SMOOTH_LIMIT, "largest_half_step_error": max(errors) if errors else None,
             "retried_evaluations": sum(s["retried_evaluations"] for s in scans),
             "evaluations_with_reduced_steps": sum(1 for s in scans for r in s["rows"] if r.get("reduced_steps"))}
+
+
+def figure(scans: list, path: str) -> None:
+    """dQ/Q0 of the critical (larger) running gear over the wind speed, one line per scan (matplotlib, Agg)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for s in scans:
+        rows = sorted((r for r in s["rows"] if "unloading" in r), key=lambda r: r["wind_speed_ms"])
+        u = np.array([r["wind_speed_ms"] for r in rows]) / s["estimate_ms"]
+        x = np.array([max(r["unloading"]) for r in rows])
+        over = np.array([r["overturned"] for r in rows])
+        label = f"{s['wind'].replace('_', ' ')}, {s['speed_kmh']:.0f} km/h"
+        line, = ax.plot(u, x, ".-", lw=0.8, label=label)
+        ax.plot(u[over], x[over], "x", color=line.get_color(), ms=7)
+    ax.axhline(LIMIT, color="k", lw=0.6)
+    ax.axhline(SMOOTH_LIMIT, color="k", lw=0.6, ls=":")
+    ax.set_xlabel("mean wind speed / quasi-static estimate of the critical one [-]")
+    ax.set_ylabel("max filtered dQ/Q0 [-]")
+    ax.set_title("Multibody car: evaluations over the wind speed (x: overturned run)")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main(argv=None) -> int:
@@ -144,6 +193,7 @@ def main(argv=None) -> int:
     p.add_argument("--vehicle", default=None, help="vehicle file (default: the shipped default)")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--quick", action="store_true", help="2 gust speeds x 8, no stochastic (a smoke run)")
+    p.add_argument("--figure", default=None, help="also draw the scans into this PNG file")
     args = p.parse_args(argv)
     speeds = [float(x) for x in args.speeds.split(",") if x]
     sto = [float(x) for x in args.stochastic_speeds.split(",") if x]
@@ -160,12 +210,15 @@ def main(argv=None) -> int:
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         scans = list(pool.map(scan_speed, tasks))
     verdict = judge(scans)
+    if args.figure:
+        figure(scans, args.figure)
     out = {"bench": "multibody_scan", "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
            "machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
            "vehicle": args.vehicle or "default", "seed": args.seed, "wall_s": round(time.perf_counter() - t0, 1),
            **verdict, "scans": scans}
     print(json.dumps(out, indent=1))
-    ok = not (verdict["failures"] or verdict["overturned_below_critical"] or verdict["envelope_violations"])
+    ok = not (verdict["failures"] or verdict["overturned_below_critical"] or verdict["limit_crossings"]
+              or verdict["envelope_violations"])
     return 0 if ok else 1
 
 

@@ -75,3 +75,27 @@ def test_unsteady_multibody_points_through_the_cli(tmp_path, wind, extra):
         assert r["status"] == "ok", r["reason"]
         assert abs(float(r["max_unloading"]) - 0.9) <= SEARCH_TOLERANCE
         assert float(r["critical_wind_speed_ms"]) < float(rows_fm[v]["critical_wind_speed_ms"])
+
+
+@pytest.mark.parametrize("debug", [False, True])
+def test_a_failing_multibody_point_is_a_failed_point_with_or_without_debug(tmp_path, debug):
+    """A multibody point whose runs cannot converge (Newton tolerances no step can meet) fails with exit code 3
+    and its reason in cwc.csv, on the fast module as on the regular one (--debug); --debug adds the traceback."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+    scen = tmp_path / "impossible.yaml"
+    scen.write_text("schema_version: 1\nname: impossible\nsource: test\nmodel: multibody\nwind_model: chinese_hat\n"
+                    "train_speeds_kmh: [260]\na_q_ms2: [0]\nsolver: {method: transient, newton_relative_tolerance: "
+                    "1.0e-30, newton_absolute_tolerance: 1.0e-30}\n", encoding="utf-8")
+    script = Path(run_cwc.__file__).resolve()
+    argv = [sys.executable, str(script), "--scenario", str(scen), "--out", str(tmp_path / "o"), "--no-plot",
+            "--jobs", "1"] + (["--debug"] if debug else [])
+    env = {k: v for k, v in os.environ.items() if k != "EXUDYN_MODULE"}
+    done = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 3, done.stderr[-2000:]
+    text = (tmp_path / "o" / "cwc.csv").read_text()
+    assert "failed" in text and "repeated with the time step times 0.5" in text
+    assert ("Traceback" in done.stderr) == debug
+    assert "internal error" not in done.stderr

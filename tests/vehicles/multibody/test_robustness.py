@@ -75,6 +75,19 @@ def test_the_diverging_gust_run_runs_through():
     _check_reproducer(values)
 
 
+@pytest.mark.slow
+def test_the_diverging_gust_run_runs_through_on_the_python_twin():
+    """The same evaluations with the contact element's Python twin (no compiler at install)."""
+    speed, winds = REPRODUCER
+    inp = _gust_inputs()
+    v = kmh_to_ms(speed)
+    with open_point_case(inp.vehicle, inp.scenario, v, 0.0, backend="python") as case:
+        model = PointModel(case, inp.vehicle, inp.scenario, v)
+        values = [model(u) for u in winds]
+        assert not any(r.overturned for r in model.last[2]) and model.retried == 0
+    _check_reproducer(values)
+
+
 @pytest.mark.parametrize("module", ["normal", "fast"])
 def test_the_diverging_gust_run_runs_through_on_both_modules(module):
     """The same evaluations in a process of their own on each of Exudyn's modules (the fast one, without range
@@ -229,3 +242,18 @@ def test_a_failed_run_is_an_error_naming_time_and_state():
         case.newton_relative_tolerance = 1e-30          # no step can converge: the solver gives up at once
         with pytest.raises(SimulationError, match=r"at t = [0-9.]+ s; last sample t = "):
             case.transient(run.history, 1.0)
+
+
+@pytest.mark.slow
+def test_scan_over_the_wind_speed_has_no_failure_and_no_jump():
+    """bench/bench_multibody_scan.py with its defaults: gust at 5 train speeds x 30 mean wind speeds (0.6-1.1 of
+    the gust critical wind speed, fixed seed) and stochastic realisation 0 at 2 speeds x 10: no failure, no
+    overturning below critical, every value within the monotone envelope of its neighbours up to twice the
+    largest step-halving difference of the same run (about 7 min on 2 cores)."""
+    done = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_multibody_scan.py"), "--jobs", "2"],
+                          capture_output=True, text=True, timeout=3600)
+    out = json.loads(done.stdout)
+    assert out["evaluations"] == 5 * 30 + 2 * 10
+    assert out["failures"] == [] and out["overturned_below_critical"] == []
+    assert out["envelope_violations"] == [], out["envelope_violations"]
+    assert done.returncode == 0
