@@ -241,13 +241,16 @@ class MultibodyCase(ExudynCase):
         CaseResult
             Sampled every ``multibody.output_sample_period_s``; ``wheel_forces`` per wheelset and side.
             A run in which a running gear's windward wheels stay lifted for :data:`LIFT_HOLD_S`, or in
-            which the solver fails while they are lifted, ends there (the car overturns: ``overturned``),
-            so its time grid is then shorter than ``end_time_s``.
+            which the solver fails right after they were, with the lee wheels carrying the gear's load and
+            the car body's roll growing, ends there (the car overturns: ``overturned``, the evidence in
+            ``diagnostics["overturning"]``), so its time grid is then shorter than ``end_time_s``.
 
         Raises
         ------
         SimulationError
-            The static start or the dynamic solver failed, or the result is not finite.
+            The dynamic solver failed without that evidence, or a sample's state is not the car's (non-finite,
+            a wheelset off its rails, a running gear unloaded without the evidence): the message names the
+            time and what happened.
         """
         mbs, h = self.mbs, self.handles
         car.set_car_loads(mbs, h, np.zeros(6), np.zeros(6))
