@@ -66,7 +66,7 @@ class CWCPoint:
     windowed_evaluations: int = 0
     """Of ``evaluations``, those rerun in windows (``assessment.reruns``)."""
     retried_evaluations: int = 0
-    """Of ``evaluations``, those whose run failed and was repeated with a smaller time step
+    """Of ``evaluations``, those with a run that failed and was repeated with a smaller time step
     (:data:`RETRY_STEP_FACTOR`)."""
 
     def as_dict(self) -> dict:
@@ -90,8 +90,8 @@ def open_point_case(vehicle_data: VehicleData, scenario: Scenario, train_speed_m
 
 RETRY_STEP_FACTOR = 0.5
 """A transient run the model could not complete (a ``SimulationError``) is repeated once with its time step times
-this factor, on models that can reduce their step (``reduced_time_step``); a second failure fails the point with
-both reasons. A failed run is never read as an unloading."""
+this factor, on models that offer it (``retries_with_reduced_step`` and ``reduced_time_step``: the multibody car);
+a second failure fails the point with both reasons. A failed run is never read as an unloading."""
 
 
 class PointModel:
@@ -116,6 +116,7 @@ class PointModel:
         self.places = {}
         self.windowed = 0
         self.retried = 0
+        self._retried_now = False
         self.windowed_reruns = (scenario.search.windowed_reruns and getattr(case, "restarts", False)
                                 and self.wind.reads_maximum_over_time and not self.static)
         self._reference = None
@@ -145,7 +146,9 @@ class PointModel:
         """Full runs of an evaluation: (dQ/Q0 per running gear, place of the maximum); they become ``last``
         and, with reruns in windows, their reference (none after a run that overturned)."""
         options = {"state_period_s": reruns.STATE_PERIOD_S} if self.windowed_reruns else {}
+        self._retried_now = False
         results = [self.transient(r.history, r.end_time_s, **options) for r in runs]
+        self.retried += self._retried_now
         self.last = (wind_speed_ms, runs, results)
         self._reference = None
         if self.windowed_reruns and not any(r.overturned for r in results):
@@ -160,17 +163,16 @@ class PointModel:
         try:
             return self.case.transient(history, end_time_s, **options)
         except SimulationError as first:
-            reduced = getattr(self.case, "reduced_time_step", None)
-            if reduced is None:
+            if not getattr(self.case, "retries_with_reduced_step", False):
                 raise
             log.info("run failed (%s); repeated with the time step times %g", first, RETRY_STEP_FACTOR)
             try:
-                with reduced(RETRY_STEP_FACTOR):
+                with self.case.reduced_time_step(RETRY_STEP_FACTOR):
                     result = self.case.transient(history, end_time_s, **options)
             except SimulationError as second:
                 raise SimulationError(f"{first}; repeated with the time step times {RETRY_STEP_FACTOR:g}: "
                                       f"{second}") from None
-            self.retried += 1
+            self._retried_now = True
             return result
 
     def _settling_s(self) -> float:
@@ -450,7 +452,7 @@ def write_time_histories(path: str | Path, model: PointModel, wind_speed_ms: flo
     if model.last is None or model.last[0] != wind_speed_ms:
         model.last = None
         runs = model.wind.runs(model.ctx, wind_speed_ms)
-        model.last = (wind_speed_ms, runs, [model.case.transient(r.history, r.end_time_s) for r in runs])
+        model.last = (wind_speed_ms, runs, [model.transient(r.history, r.end_time_s) for r in runs])
     _, runs, results = model.last
     gears = running_gear_names(len(model.ctx.gear_positions_m))
     path = Path(path)

@@ -2,10 +2,10 @@
 """Scan of the multibody car's transient evaluations over the wind speed (docs/multibody.md sec. 4).
 
 Gust (Chinese hat, a_q = 0): per train speed, ``--n`` mean wind speeds drawn with a fixed seed between 0.6 and
-1.1 of the point's gust critical wind speed, estimated by the quasi-static guess of the search (the transient
-root lies 1-6 % from it); stochastic (realisation 0): ``--stochastic-n`` mean wind speeds at each of
-``--stochastic-speeds`` between 0.8 and 1.05 of its estimate. Each speed's evaluations run in one case in the
-drawn (unsorted) order, so each run follows an unrelated one.
+1.1 of the point's gust critical wind speed, estimated by the quasi-static guess of the search (on the default
+car the gust's transient roots lie 5-10 % below it: dynamic amplification); stochastic (realisation 0):
+``--stochastic-n`` mean wind speeds at each of ``--stochastic-speeds`` between 0.8 and 1.05 of its estimate.
+Each speed's evaluations run in one case in the drawn (unsorted) order, so each run follows an unrelated one.
 
 Checked, and printed as JSON:
 
@@ -19,7 +19,7 @@ Checked, and printed as JSON:
   (the unloading grows with the wind speed);
 * ``tolerance``: derived in the run, twice the largest difference between the evaluation at the model's step
   and at half of it over every ``--check-every``-th point up to :data:`SMOOTH_LIMIT` (each of two neighbours
-  carries its own step error).
+  carries its own step error), at most :data:`TOLERANCE_CAP`; a half-step run that fails is a failure.
 
 Run: ``python bench/bench_multibody_scan.py [--jobs 2] [--vehicle ngt_like_intermediate.yaml] [--quick]``.
 """
@@ -46,6 +46,9 @@ with contextlib.redirect_stdout(sys.stderr):   # Exudyn's import note: stdout ca
     import exudyn  # noqa: F401
 
 LIMIT = 0.9
+TOLERANCE_CAP = 2e-3
+"""The envelope's tolerance never exceeds this (20 times the 10 ms step's error criterion of docs/multibody.md
+sec. 5), so that a jump at a check point cannot hide itself by inflating the tolerance derived from it."""
 SMOOTH_LIMIT = 0.95
 """The envelope and the step-halving tolerance cover evaluations up to this unloading: beyond it the windward
 wheels lift off and land again within the gust (dQ/Q0 at 1 for parts of a second), and the filtered maximum of
@@ -113,7 +116,8 @@ def scan_speed(task: dict) -> dict:
                   for h in half if _smooth(h) and _smooth(full[h["wind_speed_ms"]])]
     return {"wind": task["wind"], "speed_kmh": task["speed_kmh"], "realisation": realisation,
             "estimate_ms": estimate, "rows": rows, "retried_evaluations": retried,
-            "half_step_errors": step_error, "seconds": time.perf_counter() - t0}
+            "half_step_errors": step_error, "half_step_failures": [h for h in half if "error" in h],
+            "seconds": time.perf_counter() - t0}
 
 
 def _smooth(row) -> bool:
@@ -124,11 +128,12 @@ def _smooth(row) -> bool:
 def judge(scans: list) -> dict:
     """The checks of the module docstring over the scans of one run."""
     errors = [e for s in scans for e in s["half_step_errors"]]
-    tolerance = 2.0 * max(errors) if errors else float("nan")
+    tolerance = min(2.0 * max(errors), TOLERANCE_CAP) if errors else float("nan")
     failures, early, violations, crossings = [], [], [], []
     for s in scans:
         rows = sorted(s["rows"], key=lambda r: r["wind_speed_ms"])
         failures += [{"speed_kmh": s["speed_kmh"], **r} for r in rows if "error" in r]
+        failures += [{"speed_kmh": s["speed_kmh"], "half_step": True, **r} for r in s.get("half_step_failures", [])]
         good = [r for r in rows if "unloading" in r]
         reached = [r["wind_speed_ms"] for r in good if max(r["unloading"]) >= LIMIT and not r["overturned"]]
         critical = min(reached) if reached else float("inf")
@@ -149,6 +154,8 @@ def judge(scans: list) -> dict:
                     violations.append({"speed_kmh": s["speed_kmh"], "wind_speed_ms": r["wind_speed_ms"], "gear": g,
                                        "value": x, "below": low, "above": high})
     evaluations = sum(len(s["rows"]) for s in scans)
+    if not errors:      # nothing to derive the tolerance from: the envelope was not checked
+        violations.append({"reason": "no step-halving comparison in the smooth range: no tolerance"})
     return {"evaluations": evaluations, "failures": failures, "overturned_below_critical": early,
             "limit_crossings": crossings, "envelope_violations": violations, "tolerance": tolerance,
             "smooth_limit": SMOOTH_LIMIT, "largest_half_step_error": max(errors) if errors else None,

@@ -48,6 +48,8 @@ def test_the_command_line_reports_a_programming_error_as_internal(monkeypatch, t
 class _FlakyCase:
     """A case whose transient run fails until its time step is reduced (``fails_at_steps``)."""
 
+    retries_with_reduced_step = True
+
     def __init__(self, fails_at_steps):
         self.time_step_s, self.fails_at_steps, self.calls = 0.01, fails_at_steps, []
 
@@ -75,7 +77,7 @@ class _FlakyCase:
 def _model_on(case):
     from assessment.evaluation import PointModel
     model = PointModel.__new__(PointModel)
-    model.case, model.retried = case, 0
+    model.case, model.retried, model._retried_now = case, 0, False
     return model
 
 
@@ -84,7 +86,7 @@ def test_a_failed_run_is_repeated_once_with_half_the_step():
     case = _FlakyCase(fails_at_steps=(0.01,))
     model = _model_on(case)
     assert model.transient(None, 1.0) == ("result", 0.01 * RETRY_STEP_FACTOR)
-    assert case.calls == [0.01, 0.01 * RETRY_STEP_FACTOR] and model.retried == 1
+    assert case.calls == [0.01, 0.01 * RETRY_STEP_FACTOR] and model._retried_now   # counted once per evaluation
     assert case.time_step_s == 0.01                        # the case's own step afterwards
 
 
@@ -95,4 +97,13 @@ def test_a_run_failing_twice_fails_with_both_reasons():
     with pytest.raises(SimulationError, match=r"diverged at step 0.01; repeated with the time step times 0.5: "
                                               r"diverged at step 0.005"):
         model.transient(None, 1.0)
-    assert model.retried == 0 and case.time_step_s == 0.01
+    assert not model._retried_now and case.time_step_s == 0.01
+
+
+def test_a_model_without_the_capability_keeps_a_failure_a_failure():
+    from vehicles.contract import SimulationError
+    case = _FlakyCase(fails_at_steps=(0.01,))
+    case.retries_with_reduced_step = False
+    with pytest.raises(SimulationError, match="diverged at step 0.01$"):
+        _model_on(case).transient(None, 1.0)
+    assert case.calls == [0.01]

@@ -168,6 +168,7 @@ class MultibodyCase(ExudynCase):
     """
 
     has_static_path = False
+    retries_with_reduced_step = True
     ADAPT_INITIAL_RESIDUAL = False
     """Exudyn's default (True) accepted diverged steps as converged when a wheel crossed the contact-point jump
     of S1002 / UIC 60 within a step (docs/multibody.md sec. 4); with False such a step fails and Exudyn
@@ -257,7 +258,8 @@ class MultibodyCase(ExudynCase):
         for configuration in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):   # sample 0 reads Current
             mbs.systemData.SetSystemState(self.start_state, configuration=configuration)
         sampler = _Sampler(self, int(round(self.sample_period_s / self.time_step_s)))
-        sampler.record(0.0)
+        if not sampler.record(0.0):
+            raise SimulationError(f"the start state is not the car's: {sampler.failure}")
         mbs.SetPostStepUserFunction(sampler)
         car.set_spin_locks(mbs, h, False)
         self._sampler = sampler
@@ -483,8 +485,8 @@ class _Sampler:
 
     def _refuse(self, t: float, q, loads) -> str | None:
         """Why the state at t is not the car's (None: it is)."""
-        if not (np.isfinite(q).all() and np.isfinite(loads).all()):
-            return f"the state became non-finite at t = {t:.4f} s (a diverging step)"
+        if not np.isfinite(loads).all():
+            return f"the contact forces became non-finite at t = {t:.4f} s (a diverging step)"
         for k, (iw, it, off) in enumerate(zip(self.y_ws, self.y_tr, self.y_offset)):
             dy = q[iw] - q[it] + off
             if abs(dy) > self.y_max:
@@ -504,14 +506,17 @@ class _Sampler:
 
     def record(self, t: float) -> bool:
         q, qt = self.get_q(), self.get_qt()
-        if self.linear is None:
-            loads = self.vc.loads(q[self.vc_index].tolist(), qt[self.vc_index].tolist())
+        if not (np.isfinite(q).all() and np.isfinite(qt).all()):   # before the law, which refuses NaN inputs
+            refused = f"the state became non-finite at t = {t:.4f} s (a diverging step)"
         else:
-            loads = _linear_loads(self.case.mbs, *self.linear)
-        refused = self._refuse(t, q, loads)
+            if self.linear is None:
+                loads = self.vc.loads(q[self.vc_index].tolist(), qt[self.vc_index].tolist())
+            else:
+                loads = _linear_loads(self.case.mbs, *self.linear)
+            refused = self._refuse(t, q, loads)
         if refused is not None:
             # at the very end of a real overturning all wheels may be unloaded too, after the evidence
-            if not self.truncate_at_lift_off(OVERTURN_WINDOW_S):
+            if not self.truncate_at_lift_off(OVERTURN_WINDOW_S, then=refused):
                 self.failure = refused
             return False
         self.times.append(t)
@@ -558,10 +563,11 @@ class _Sampler:
         return (f"last sample t = {self.times[-1]:.4f} s, windward wheel loads per running gear "
                 + ", ".join(f"{x:.1f}" for x in g) + " kN")
 
-    def truncate_at_lift_off(self, window_s: float) -> bool:
-        """After a solver failure: keep the samples up to the last one with lifted windward wheels (lee wheels
-        carrying the gear's load), if it lies within ``window_s`` of the last sample and the car body's roll to
-        the lee side grew over the ``window_s`` before it, and mark the run stopped there (True); else False."""
+    def truncate_at_lift_off(self, window_s: float, then: str = "no equilibrium (solver failure)") -> bool:
+        """After a solver failure (or a refused state, ``then``): keep the samples up to the last one with lifted
+        windward wheels (lee wheels carrying the gear's load), if it lies within ``window_s`` of the last sample and
+        the car body's roll to the lee side grew over the ``window_s`` before it, and mark the run stopped there
+        (True); else False."""
         lifted = [i for i, f in enumerate(self.lift_flags) if f and self.times[-1] - self.times[i] <= window_s]
         if not lifted:
             return False
@@ -572,7 +578,7 @@ class _Sampler:
         first = last
         while first > 0 and self.lift_flags[first - 1]:
             first -= 1
-        self.evidence = self._evidence(first, last) + "; then no equilibrium (solver failure)"
+        self.evidence = f"{self._evidence(first, last)}; then {then}"
         keep = last + 1
         for name in ("times", "q", "qt", "loads", "lift_flags", "lifted_gear", "roll"):
             del getattr(self, name)[keep:]

@@ -88,10 +88,11 @@ def test_the_diverging_gust_run_runs_through_on_the_python_twin():
     _check_reproducer(values)
 
 
-@pytest.mark.parametrize("module", ["normal", "fast"])
+@pytest.mark.parametrize("module", [pytest.param("normal", marks=pytest.mark.slow), "fast"])
 def test_the_diverging_gust_run_runs_through_on_both_modules(module):
     """The same evaluations in a process of their own on each of Exudyn's modules (the fast one, without range
-    checks, is what production runs load; the regular one what interactive sessions and --debug load)."""
+    checks, is what production runs load; the regular one what interactive sessions and --debug load, which the
+    in-process test above covers in the default run)."""
     speed, winds = REPRODUCER
     env = {k: v for k, v in os.environ.items() if k != "EXUDYN_MODULE"}
     if module == "fast":
@@ -144,9 +145,10 @@ class _FakeLaw:
         return self.rows
 
 
-@pytest.fixture(scope="module")
-def sampler_case():
-    inp = load_inputs(overrides=Overrides(model="multibody", a_q_ms2=(0.0,)))
+@pytest.fixture(scope="module", params=["right", "left"])
+def sampler_case(request):
+    """The car with the wind from either side (the windward and lee wheels, the roll's sign swap)."""
+    inp = load_inputs(overrides=Overrides(model="multibody", a_q_ms2=(0.0,), wind_side=request.param))
     c = open_point_case(inp.vehicle, inp.scenario, kmh_to_ms(300.0), 0.0)
     yield c
     c.close()
@@ -228,6 +230,12 @@ def test_overturning_needs_the_lee_wheels_loaded_and_the_roll_growing(sampler_ca
     for i in range(5):
         _feed(s, c, 0.01 * i, [0.0, 0.0, q, q], [2 * q, 2 * q, q, q], roll=0.05 + 0.01 * i)
     assert s.truncate_at_lift_off(mbcase.OVERTURN_WINDOW_S) and "then no equilibrium" in s.evidence
+    # ... and a gear unloaded right after the evidence is the end of that overturning, said so
+    s = _sampler(c)
+    for i in range(5):
+        _feed(s, c, 0.01 * i, [0.0, 0.0, q, q], [2 * q, 2 * q, q, q], roll=0.05 + 0.01 * i)
+    assert not _feed(s, c, 0.05, [0.0, 0.0, q, q], [0.0, 0.0, q, q], roll=0.2)
+    assert s.failure is None and s.stopped_at is not None and "then all wheels of running gear 1" in s.evidence
 
 
 def test_a_failed_run_is_an_error_naming_time_and_state():
