@@ -23,6 +23,7 @@ This file parses the command line and dispatches to the library (``assessment.in
 ``assessment.cwc``, ``assessment.outputs``, ``assessment.contact_geometry``), which an interactive
 session calls the same way (docs/examples/compute_cwc.py).
 """
+import errno
 import os
 
 # One BLAS thread per process: the sweep runs one process per core, and numpy's default thread pool in
@@ -482,8 +483,8 @@ def run_cwc(args, state=None):
             point_timeout_s=args.point_timeout, progress=Progress(quiet=args.quiet),
             time_history_dir=args.out / "time_histories" if args.time_histories else None, executor=executor)
         checkpoints.reach("outputs")
-        write_outputs(args.out, result, inputs, time.perf_counter() - t0, plot=not args.no_plot,
-                      point_timeout_s=args.point_timeout)
+        written = write_outputs(args.out, result, inputs, time.perf_counter() - t0, plot=not args.no_plot,
+                                point_timeout_s=args.point_timeout)
         checkpoints.reach("done")
     finally:
         store.release()
@@ -492,7 +493,7 @@ def run_cwc(args, state=None):
         else:
             os.environ[QUIET_ENV] = quiet_before
     if not args.quiet:
-        print(summary(result, args.out, time.perf_counter() - t0))
+        print(summary(result, args.out, time.perf_counter() - t0, written))
     if args.report:
         from assessment.report import write_report
         written = write_report(args.out)
@@ -732,25 +733,42 @@ def _dispatch(argv, state):
             raise
         return ExitCode.INPUT
     except SweepInterrupted as stop:
-        print(f"{prog}: interrupted: {stop}", file=sys.stderr)
+        print(f"{prog}: {stop}", file=sys.stderr)     # the message starts with "interrupted: "
         return ExitCode.INTERRUPTED
     except BrokenPipeError:        # the reader of our output went away (e.g. `| head`): not an error of ours
         sys.stdout = open(os.devnull, "w")   # replaces the closed stream for the interpreter's exit
         return ExitCode.OK
+    except OSError as err:
+        if err.errno not in ENVIRONMENT_ERRNOS:
+            return _internal_error(prog, err, debug)
+        where = f" {str(err.filename)!r}" if err.filename else ""
+        stored = (f"; the points finished so far are stored in {str(state.out)!r}: continue with --resume once "
+                  "the cause is gone" if state.out is not None else "")
+        print(f"{prog}: cannot write{where}: {err.strerror or err}{stored}", file=sys.stderr)
+        if debug:
+            traceback.print_exc()
+        return ExitCode.ENVIRONMENT
     except PointsInternalError as err:
         print(f"{prog}: internal error: {err} (rerun with --debug for a traceback)", file=sys.stderr)
         if debug:
             print(err.records[0].traceback or "", file=sys.stderr)
         return ExitCode.INTERNAL
     except Exception as err:  # the last line of defence: one line, no traceback
-        if debug:
-            raise
-        print(f"{prog}: internal error: {type(err).__name__}: {str(err)[:500]} (rerun with --debug for a "
-              "traceback)", file=sys.stderr)
-        return ExitCode.INTERNAL
+        return _internal_error(prog, err, debug)
+
+
+def _internal_error(prog: str, err: Exception, debug: bool) -> int:
+    if debug:
+        raise err
+    print(f"{prog}: internal error: {type(err).__name__}: {str(err)[:500]} (rerun with --debug for a "
+          "traceback)", file=sys.stderr)
+    return ExitCode.INTERNAL
 
 
 _MAIN_PID = os.getpid()
+
+ENVIRONMENT_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO})
+"""Write errors of the machine, not of the inputs or the tool: exit code 5 naming the file."""
 
 
 def _terminate(signum, frame):

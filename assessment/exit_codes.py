@@ -13,5 +13,9 @@ class ExitCode(IntEnum):
     """Some points have no valid critical wind speed (``status`` and ``reason`` in cwc.csv)."""
     INTERNAL = 4
     """An unexpected internal error (rerun with --debug for a traceback)."""
+    ENVIRONMENT = 5
+    """A file could not be written (disk full, quota, read-only or failing file system): the message names the
+    file; the points finished before are stored, so ``--resume`` continues once the cause is gone."""
     INTERRUPTED = 130
-    """Ctrl-C or SIGTERM: finished points are stored; continue with --resume."""
+    """Ctrl-C or SIGTERM (both 130, at any stage): finished points are stored; continue with --resume. The worker
+    processes are ended first; a SIGKILL of the command ends them too (they die with their parent)."""

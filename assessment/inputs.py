@@ -152,6 +152,7 @@ def load_inputs(vehicle_file: str | Path | None = None, scenario_file: str | Pat
     check_references(references, files)
     check_model_blocks(vehicle, scenario)
     check_yaw_coverage(vehicle, scenario)
+    check_step_count(scenario, scenario_file, overrides)
     return Inputs(vehicle, scenario, references, tuple(str(f) for f in files), str(scenario_file), overrides)
 
 
@@ -175,6 +176,28 @@ def check_distinct_points(scenario: Scenario, scenario_file: str | Path = "",
                 file, key_path = overrides.where(key, scenario_file)
                 raise InputError(f"entries {first} and {i} ({values[first]:g} and {value:g} {unit}) are the same "
                                  "point; give each value once", file, key_path)
+
+
+MAX_TRANSIENT_STEPS = 1_000_000
+"""Most time steps one transient run may take. A 110 s stochastic run at the multibody car's 10 ms is 11 000 steps;
+a million (110 s at 0.11 ms, 1 h at 3.6 ms) is beyond any step the models were checked with and about what the
+five-mass model's per-step records hold in a few hundred MB. A smaller ``solver.time_step_s`` is a wrong unit, not
+a finer run."""
+
+
+def check_step_count(scenario: Scenario, scenario_file: str | Path = "", overrides: Overrides | None = None) -> None:
+    """A transient run must take at most :data:`MAX_TRANSIENT_STEPS` steps of ``solver.time_step_s``."""
+    step = scenario.solver.time_step_s
+    wind = wind_model(scenario.wind_model)
+    if step is None or (scenario.solver.method == "static" and not wind.transient_only):
+        return
+    duration = wind.run_duration_s(scenario)
+    steps = duration / step
+    if steps > MAX_TRANSIENT_STEPS:
+        file, key = (overrides or Overrides()).where("solver.time_step_s", scenario_file)
+        raise InputError(f"a time step of {step:g} s makes {steps:.3g} steps per run ({wind.name} runs of "
+                         f"{duration:g} s); at most {MAX_TRANSIENT_STEPS:,} are allowed: give a step of at least "
+                         f"{duration / MAX_TRANSIENT_STEPS:.3g} s", file, key)
 
 
 def check_references(references: Sequence[ReferenceCurve], files: Sequence[str | Path]) -> None:

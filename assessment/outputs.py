@@ -69,9 +69,19 @@ def write_text_atomic(path: Path, text: str) -> None:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
         os.replace(tmp, path)
+    except OSError as err:
+        _remove(tmp)
+        raise named_write_error(err, path) from err
     except BaseException:
         _remove(tmp)
         raise
+
+
+def named_write_error(err: OSError, path: str | Path) -> OSError:
+    """The write error ``err`` with the file it was writing (a failed ``write`` on a descriptor names none)."""
+    if err.filename or err.errno is None:
+        return err
+    return type(err)(err.errno, err.strerror, str(path))
 
 
 def _remove(path: str | Path) -> None:
@@ -90,6 +100,9 @@ def save_figure(fig: Figure, path: Path, dpi: int = 110) -> None:
             with os.fdopen(fd, "wb") as fh:
                 fig.savefig(fh, dpi=dpi, format="png")
             os.replace(tmp, path)
+        except OSError as err:
+            _remove(tmp)
+            raise named_write_error(err, path) from err
         except BaseException:
             _remove(tmp)
             raise
@@ -115,11 +128,20 @@ def check_resume_inputs(out: str | Path, inputs: Inputs) -> None:
     wind.records.InputError
         Naming the folder, the stored run's command line and what to do.
     """
-    try:
-        stored = json.loads((Path(out) / RUN_FILE).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    path = Path(out) / RUN_FILE
+    if not path.exists():
         return
-    if not isinstance(stored, dict) or "inputs_sha256" not in stored:
+    try:
+        stored = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        stored, why = None, f"{type(err).__name__}: {str(err)[:200]}"
+    else:
+        why = f"a JSON {type(stored).__name__} where a mapping belongs"
+    if not isinstance(stored, dict):
+        raise InputError(f"--resume {str(out)!r}: the record of the run stored there cannot be read ({why}), so "
+                         "whether these inputs are that run's cannot be checked; pass --force to start a new run in "
+                         "this folder (or use another --out)", path)
+    if "inputs_sha256" not in stored:
         return
     version = stored.get("tool_version")
     if isinstance(version, str) and version != TOOL_VERSION:
@@ -307,15 +329,16 @@ def _run_figures(out: Path, scenario) -> list:
     return written
 
 
-def summary(result: CWCResult, out: str | Path, wall_s: float) -> str:
-    """The table printed at the end of a run."""
+def summary(result: CWCResult, out: str | Path, wall_s: float, written: Sequence[str] = ()) -> str:
+    """The table printed at the end of a run, with the files ``write_outputs`` wrote (``written``)."""
     lines = [f"{'v [km/h]':>9} {'a_q':>5} {'u_cr [m/s]':>11} {'dQ/Q0':>7} {'margin':>7}  status"]
     for row in result.rows():
         margin = row["margin_ms"]
         lines.append(f"{row['train_speed_kmh']:9.1f} {row['a_q_ms2']:5.2f} "
                      f"{row['critical_wind_speed_ms']:11.3f} {row['max_unloading']:7.4f} "
                      f"{'' if math.isnan(margin) else format(margin, '7.2f'):>7}  {row['status']} {row['verdict']}")
-    lines.append(f"wrote {out}/cwc.csv, cwc.png, inputs.yaml, run.json in {wall_s:.2f} s")
+    files = [f for f in written if "/" not in f] or ["cwc.csv", "inputs.yaml", RUN_FILE]
+    lines.append(f"wrote {out}/{', '.join(files)} in {wall_s:.2f} s")
     return "\n".join(lines)
 
 

@@ -347,6 +347,11 @@ class ResultStore:
                 fh.flush()
                 os.fsync(fh.fileno())
             os.replace(tmp, final)
+        except OSError as err:      # e.g. a full disk: the caller names the file
+            _remove_quietly(Path(tmp))
+            if err.filename or err.errno is None:
+                raise
+            raise type(err)(err.errno, err.strerror, str(final)) from err
         except BaseException:
             _remove_quietly(Path(tmp))
             raise

@@ -189,6 +189,20 @@ def _watch_parent(parent_pid: int) -> None:
             os._exit(1)  # parent gone (e.g. SIGKILL): do not linger as an orphan
 
 
+def _die_with_parent() -> bool:
+    """Ask the kernel to kill this process when its parent dies (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``,
+    through ctypes; False elsewhere). Unlike the watcher thread, it also ends a worker whose thread holds the GIL
+    in compiled code for long stretches."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) == 0      # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return False
+
+
 def _init_worker(parent_pid: int) -> None:
     """Worker initializer: leave Ctrl-C to the parent; exit when the parent dies; stdout to stderr.
 
@@ -196,6 +210,9 @@ def _init_worker(parent_pid: int) -> None:
     parent's stdout carries only the caller's machine-readable output.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)     # the engine ends its workers with SIGTERM
+    if _die_with_parent() and os.getppid() != parent_pid:
+        os._exit(1)                                   # the parent died before the request took effect
     try:
         sys.stdout.flush()
         os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
@@ -305,13 +322,18 @@ def _context(start_method: str):
 
 
 def _stop_executor(executor: ProcessPoolExecutor) -> None:
-    """Cancel pending work and end the worker processes now (used on Ctrl-C)."""
-    executor.shutdown(wait=False, cancel_futures=True)
+    """Cancel pending work and end the worker processes now (a point timeout, Ctrl-C, SIGTERM).
+
+    The processes are taken before ``shutdown``: on Python 3.9-3.13 ``shutdown(wait=False)`` drops the
+    executor's process table (``_processes = None``), so terminating after it ended nothing and the workers
+    ran on. Python 3.14 has ``terminate_workers`` for this."""
     terminate = getattr(executor, "terminate_workers", None)  # Python >= 3.14
     if callable(terminate):
         terminate()
+        executor.shutdown(wait=False, cancel_futures=True)
         return
     procs = list((getattr(executor, "_processes", None) or {}).values())  # private, Python < 3.14
+    executor.shutdown(wait=False, cancel_futures=True)
     for proc in procs:
         if proc.is_alive():
             proc.terminate()

@@ -183,6 +183,10 @@ class WindModel:
         """The transient runs of one evaluation at (mean) wind speed ``wind_speed_ms``."""
         raise NotImplementedError
 
+    def run_duration_s(self, scenario: Scenario) -> float:
+        """Simulated time of one transient run [s] (the steady path's ``solver.end_time_s``)."""
+        return scenario.solver.end_time_s
+
     def unloading(self, ctx: PointContext, results: Sequence[CaseResult]) -> np.ndarray:
         """dQ/Q0 per running gear from the runs' results: the maximum of the filtered unloading over time
         (from the assessment start) and runs."""
@@ -328,6 +332,9 @@ class ChineseHat(WindModel):
         return float(reported_from_mean_ms(wind_speed_ms, scenario.gust)) if math.isfinite(wind_speed_ms) \
             else wind_speed_ms
 
+    def run_duration_s(self, scenario: Scenario) -> float:
+        return scenario.unsteady.gust_end_time_s
+
 
 class Stochastic(WindModel):
     name = "stochastic"
@@ -342,6 +349,9 @@ class Stochastic(WindModel):
 
     def realisations(self, scenario: Scenario) -> tuple:
         return tuple(range(scenario.unsteady.realisations))
+
+    def run_duration_s(self, scenario: Scenario) -> float:
+        return simulation_duration_s(scenario.turbulence.min_frequency_hz, ramp_allowance_s=10.0)
 
     def runs(self, ctx: PointContext, wind_speed_ms: float) -> list[Run]:
         s = ctx.scenario

@@ -32,7 +32,7 @@ def test_shipped_files_load_and_round_trip():
 
 
 @pytest.mark.parametrize("mutate, key, expected", [
-    (lambda d: d["mechanics"]["car_body"].update(mass=-1.0), "mechanics.car_body.mass", "> 0.0"),
+    (lambda d: d["mechanics"]["car_body"].update(mass=-1.0), "mechanics.car_body.mass", ">= 1.0"),
     (lambda d: d["mechanics"]["car_body"].update(mass="heavy"), "mechanics.car_body.mass", "a number"),
     (lambda d: d["mechanics"]["car_body"].update(mass=float("nan")), "mechanics.car_body.mass", "finite"),
     (lambda d: d["mechanics"]["bogie"].update(inertia=[1.0, 2.0]), "mechanics.bogie.inertia", "exactly 3"),

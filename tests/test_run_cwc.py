@@ -28,8 +28,17 @@ def test_main_command_short_form_writes_all_outputs(tmp_path, capsys):
     assert run["exudyn_version"] and run["constants"]["air_density_kg_m3"] == 1.225
     assert "source" in run["constants"] and run["wall_time_s"] > 0
     assert run["model"] == "five_mass" and run["contact_backend"] is None   # no wheel-rail contact
-    assert "wrote" in capsys.readouterr().out
+    wrote = [line for line in capsys.readouterr().out.splitlines() if line.startswith("wrote")]
+    assert "cwc.png" in wrote[0] and "run.json" in wrote[0]
     assert not list(out.glob(".*.tmp"))
+
+
+def test_no_plot_writes_and_reports_no_figure(tmp_path, capsys):
+    out = tmp_path / "res"
+    assert run_cwc.main(["--speeds-kmh", "200", "--aq", "0", "--no-plot", "--out", str(out)]) == 0
+    wrote = [line for line in capsys.readouterr().out.splitlines() if line.startswith("wrote")]
+    assert len(wrote) == 1 and "cwc.csv" in wrote[0] and "run.json" in wrote[0] and "cwc.png" not in wrote[0]
+    assert not (out / "cwc.png").exists()
 
 
 def test_input_error_exits_2_with_file_and_key(tmp_path, capsys):

@@ -22,7 +22,9 @@ _f = spec
 class RigidBodyData:
     """Mass, principal inertias and centre-of-gravity height of a body."""
 
-    mass: float = _f("kg", "mass", min_exclusive=0.0, max=1e6)
+    # at least 1 kg: the bodies of a railway vehicle weigh tonnes, and a tiny mass (1e-300 kg) leaves the
+    # equations of motion without meaning
+    mass: float = _f("kg", "mass", min=1.0, max=1e6)
     inertia: tuple = _f("kg m^2", "principal inertias (roll Ixx, pitch Iyy, yaw Izz)", length=3,
                         min_exclusive=0.0, max=1e9)
     height_cog: float = _f("m", "centre-of-gravity height above rail", min_exclusive=0.0, max=6.0)
@@ -41,7 +43,7 @@ class RigidBodyData:
 class WheelsetData:
     """The equivalent wheelset of one running gear (all its axles), fixed to the track."""
 
-    mass: float = _f("kg", "mass of all wheelsets of one running gear", min_exclusive=0.0, max=1e5)
+    mass: float = _f("kg", "mass of all wheelsets of one running gear", min=1.0, max=1e5)
     height_cog: float = _f("m", "axle height above rail (nominal rolling radius)", min_exclusive=0.0, max=1.5)
 
 
@@ -102,6 +104,15 @@ class AntiRollBar:
     torsional_damping: float = _f("N m s/rad", "roll damping", min=0.0, max=1e9)
 
 
+STANDARD_GRAVITY = 9.81
+"""g for the plausibility check of the static deflections [m/s^2]."""
+MAX_STATIC_DEFLECTION_M = 0.5
+"""Largest static deflection of a suspension stage under the vehicle's weight accepted [m]: the springs of a
+running railway vehicle deflect by centimetres; half a metre means a vehicle that cannot stand on them (or a
+stiffness in the wrong unit). The models put the static preload into the springs' offsets, so without this check
+such a vehicle would "stand" in some models and fail in others."""
+
+
 @dataclass(frozen=True)
 class VehicleMechanics:
     """Masses, geometry and suspension of the five-mass model."""
@@ -127,6 +138,16 @@ class VehicleMechanics:
         if self.primary.vertical.stiffness <= 0 or self.secondary.vertical.stiffness <= 0:
             raise ValueError("vertical stiffness of primary and secondary suspension must be > 0 N/m "
                              "(the five-mass model needs a vertical load path)")
+        for stage, key, weight in (("secondary", "secondary.vertical.stiffness", 0.5 * self.car_body.mass),
+                                   ("primary", "primary.vertical.stiffness", 0.5 * self.car_body.mass
+                                    + self.bogie.mass)):
+            s = getattr(self, stage)
+            sag = weight * STANDARD_GRAVITY / (2 * s.elements_per_side * s.vertical.stiffness)
+            if sag > MAX_STATIC_DEFLECTION_M:
+                raise FieldError(key, f"{s.vertical.stiffness:g} N/m per element would let the {stage} springs sag by "
+                                 f"{sag:.3g} m under the vehicle's weight ({2 * s.elements_per_side} elements per "
+                                 f"running gear); a vehicle on them cannot stand (at most {MAX_STATIC_DEFLECTION_M} m "
+                                 "accepted: is the unit N/m?)")
 
     @property
     def total_mass(self):

@@ -30,8 +30,10 @@ dates stay strings. Documents larger than :data:`MAX_FILE_BYTES`, nested deeper 
 """
 import dataclasses
 import math
+import os
 import re
 import reprlib
+import stat
 import types
 import typing
 from pathlib import Path
@@ -429,6 +431,19 @@ def parse_yaml(text: str) -> Any:
         loader.dispose()
 
 
+def check_regular_file(path: str | Path) -> None:
+    """Refuse an input that is not a regular file before it is opened: opening a FIFO blocks until a writer
+    comes, a device may never end. Raises InputError (FileNotFoundError and IsADirectoryError pass through, for
+    the caller's own messages)."""
+    info = os.stat(path)    # follows links: a link to a regular file is fine
+    if stat.S_ISDIR(info.st_mode):
+        raise IsADirectoryError(str(path))
+    if not stat.S_ISREG(info.st_mode):
+        kind = ("a FIFO (named pipe)" if stat.S_ISFIFO(info.st_mode) else "a socket" if stat.S_ISSOCK(info.st_mode)
+                else "a device" if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode) else "not a regular file")
+        raise InputError(f"is {kind}; expected a regular file", path)
+
+
 def read_yaml(path: str | Path) -> dict:
     """Parse a YAML file strictly; errors name the file (and the line for syntax errors).
 
@@ -439,12 +454,15 @@ def read_yaml(path: str | Path) -> dict:
     """
     path = Path(path)
     try:
+        check_regular_file(path)
         with open(path, "rb") as fh:
             raw = fh.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
         raise InputError("file not found", path) from None
     except IsADirectoryError:
         raise InputError("is a folder; expected a YAML file", path) from None
+    except InputError:
+        raise
     except (OSError, ValueError) as err:
         raise InputError(f"cannot read file: {err}", path) from None
     if len(raw) > MAX_FILE_BYTES:

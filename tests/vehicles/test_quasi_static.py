@@ -240,13 +240,15 @@ def test_wind_from_the_left_mirrors_wind_from_the_right(vehicle):
 
 
 def test_an_unstable_vehicle_is_a_simulation_failure(vehicle):
-    """A car body on a secondary suspension 1000x softer, without anti-roll bar, falls over under its own
-    weight (the weight terms exceed the roll stiffness): the linear equations would still have a
-    solution, the unstable equilibrium, so the model refuses with a SimulationError (a failed point)."""
+    """A car body on a secondary suspension with about 1000x less roll stiffness (its springs 0.03x as far
+    apart), without anti-roll bar, falls over under its own weight (the weight terms exceed the roll stiffness):
+    the linear equations would still have a solution, the unstable equilibrium, so the model refuses with a
+    SimulationError (a failed point). (A 1000x softer vertical spring would do too, but such a vehicle, sagging
+    by metres, is refused as input already: tests/test_refusals.py.)"""
     mech = without_bump_stops(vehicle.mechanics)
     soft = dataclasses.replace(mech, anti_roll_bar=dataclasses.replace(mech.anti_roll_bar, torsional_stiffness=0.0),
-                               secondary=dataclasses.replace(mech.secondary, vertical=dataclasses.replace(
-                                   mech.secondary.vertical, stiffness=mech.secondary.vertical.stiffness * 1e-3)))
+                               secondary=dataclasses.replace(mech.secondary, lateral_semi_spacing=0.03
+                                                             * mech.secondary.lateral_semi_spacing))
     case = qs_case(with_mechanics(vehicle, soft))
     assert case.model.stability_margin < 0
     with pytest.raises(SimulationError, match="no stable"):
