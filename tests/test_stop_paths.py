@@ -8,6 +8,7 @@ command did not return (Python 3.9-3.13 drop the executor's process table in ``s
 """
 from __future__ import annotations
 
+import importlib.util
 import os
 import signal
 import subprocess
@@ -114,7 +115,7 @@ def test_a_point_timeout_returns_and_leaves_no_worker(tmp_path, jobs):
 
 
 DASK = ["--executor", "dask", "--dask-workers", "2"]
-needs_dask = pytest.mark.skipif(__import__("importlib").util.find_spec("distributed") is None,
+needs_dask = pytest.mark.skipif(importlib.util.find_spec("distributed") is None,
                                 reason="the dask extra is not installed")
 
 
@@ -135,7 +136,8 @@ def test_a_point_timeout_on_dask_returns_and_leaves_no_worker(tmp_path):
 
 @pytest.mark.parametrize("signum, executor", [(signal.SIGINT, []),
                                               pytest.param(signal.SIGTERM, [], marks=pytest.mark.slow),
-                                              pytest.param(signal.SIGINT, DASK, marks=[pytest.mark.slow, needs_dask])])
+                                              pytest.param(signal.SIGINT, DASK, marks=[pytest.mark.slow, needs_dask]),
+                                              pytest.param(signal.SIGTERM, DASK, marks=[pytest.mark.slow, needs_dask])])
 def test_a_signal_to_the_parent_ends_it_and_its_workers(tmp_path, signum, executor):
     proc = _start(tmp_path, 2, *executor)
     pids = _workers(proc, 2)
@@ -152,11 +154,12 @@ def test_a_signal_to_the_parent_ends_it_and_its_workers(tmp_path, signum, execut
         _cleanup(pids)
 
 
-def test_workers_die_with_a_killed_parent(tmp_path):
-    proc = _start(tmp_path, 2)
+@pytest.mark.parametrize("executor", [[], pytest.param(DASK, marks=[pytest.mark.slow, needs_dask])])
+def test_workers_die_with_a_killed_parent(tmp_path, executor):
+    proc = _start(tmp_path, 2, *executor)
     pids = _workers(proc, 2)
     try:
-        assert len(pids) == 2
+        assert len(pids) >= 2
         proc.kill()
         proc.wait(timeout=10)
         assert _gone(pids, 10.0), [p for p in pids if _alive(p)]
