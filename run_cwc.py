@@ -23,7 +23,6 @@ This file parses the command line and dispatches to the library (``assessment.in
 ``assessment.cwc``, ``assessment.outputs``, ``assessment.contact_geometry``), which an interactive
 session calls the same way (docs/examples/compute_cwc.py).
 """
-import errno
 import os
 
 # One BLAS thread per process: the sweep runs one process per core, and numpy's default thread pool in
@@ -468,6 +467,8 @@ def run_cwc(args, state=None):
     executor = _executor(args)
     checkpoints.reach("prepare")
     # takes the folder's run lock; run.json is marked incomplete before --force deletes anything
+    if args.resume:      # a resumed folder holds stored points already: an error from here on names it
+        state.out = args.out
     store = prepare(args.out, resume=args.resume, force=args.force,
                     on_locked=lambda: begin_outputs(args.out, keep_time_histories=args.resume, inputs=inputs))
     state.out = args.out
@@ -718,7 +719,7 @@ def _dispatch(argv, state):
                         format="%(levelname)s %(name)s: %(message)s")
     os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
     os.environ.setdefault("MPLBACKEND", "Agg")
-    from assessment.cwc import PointsInternalError, select_exudyn_module
+    from assessment.cwc import PointsEnvironmentError, PointsInternalError, select_exudyn_module
     from assessment.store import SweepInputError
     from assessment.sweep import SweepInterrupted
     from wind.records import InputError
@@ -738,7 +739,12 @@ def _dispatch(argv, state):
     except BrokenPipeError:        # the reader of our output went away (e.g. `| head`): not an error of ours
         sys.stdout = open(os.devnull, "w")   # replaces the closed stream for the interpreter's exit
         return ExitCode.OK
+    except PointsEnvironmentError as err:      # a worker could not write (its time-history files)
+        print(f"{prog}: {err}; the other points are stored in {str(state.out)!r}: continue with --resume once "
+              "the cause is gone", file=sys.stderr)
+        return ExitCode.ENVIRONMENT
     except OSError as err:
+        from assessment.exit_codes import ENVIRONMENT_ERRNOS
         if err.errno not in ENVIRONMENT_ERRNOS:
             return _internal_error(prog, err, debug)
         where = f" {str(err.filename)!r}" if err.filename else ""
@@ -767,8 +773,6 @@ def _internal_error(prog: str, err: Exception, debug: bool) -> int:
 
 _MAIN_PID = os.getpid()
 
-ENVIRONMENT_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO})
-"""Write errors of the machine, not of the inputs or the tool: exit code 5 naming the file."""
 
 
 def _terminate(signum, frame):

@@ -8,7 +8,7 @@ import sys
 from dataclasses import dataclass
 
 from assessment.reference import compare_point, reference_for
-from assessment.sweep import DEFAULT_START_METHOD, EXCEPTION_KIND, available_cpus, run_sweep
+from assessment.sweep import DEFAULT_START_METHOD, ENVIRONMENT_KIND, EXCEPTION_KIND, available_cpus, run_sweep
 from assessment.wind_models import wind_model
 
 CSV_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "critical_wind_speed_ms", "max_unloading",
@@ -83,6 +83,20 @@ def _fmt(value):
     if isinstance(value, float):
         return "" if math.isnan(value) else f"{value:.6g}"
     return value
+
+
+class PointsEnvironmentError(OSError):
+    """Points whose worker could not write a file (disk full, ...: ``exit_codes.ENVIRONMENT_ERRNOS``): exit code 5;
+    a resumed run computes them again."""
+
+    def __init__(self, records):
+        self.records = tuple(records)
+        first = self.records[0]
+        super().__init__(f"{len(self.records)} point(s) could not write their files; first {first.point_id}: "
+                         f"{first.reason}")
+
+    def __str__(self) -> str:
+        return self.args[0]
 
 
 class PointsInternalError(RuntimeError):
@@ -207,6 +221,9 @@ def characteristic_wind_curve(inputs, *, store=None, resume: bool = False, jobs:
             prepare_workers(scenario, start_method)
         sweep = run_sweep(points, evaluate_sweep_point, jobs=jobs, store=store, resume=resume, progress=progress,
                           in_process=in_process, start_method=start_method, point_timeout_s=point_timeout_s)
+    environment = [r for r in sweep.records if not r.ok and r.failure_kind == ENVIRONMENT_KIND]
+    if environment:
+        raise PointsEnvironmentError(environment)
     internal = [r for r in sweep.records if not r.ok and r.failure_kind == EXCEPTION_KIND]
     if internal:
         raise PointsInternalError(internal)

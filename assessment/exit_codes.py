@@ -1,5 +1,11 @@
 """Exit codes of the command line and of the sweep engine: the one place they are defined."""
+import errno
 from enum import IntEnum
+
+ENVIRONMENT_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO})
+"""Write errors of the machine, not of the inputs or the tool (exit code 5, naming the file): disk full, quota,
+read-only or failing file system. A permission error stays an input error of the output folder (checked before
+the run) or an internal error."""
 
 
 class ExitCode(IntEnum):

@@ -152,7 +152,7 @@ def load_inputs(vehicle_file: str | Path | None = None, scenario_file: str | Pat
     check_references(references, files)
     check_model_blocks(vehicle, scenario)
     check_yaw_coverage(vehicle, scenario)
-    check_step_count(scenario, scenario_file, overrides)
+    check_step_count(scenario, scenario_file, overrides, vehicle)
     return Inputs(vehicle, scenario, references, tuple(str(f) for f in files), str(scenario_file), overrides)
 
 
@@ -185,16 +185,24 @@ five-mass model's per-step records hold in a few hundred MB. A smaller ``solver.
 a finer run."""
 
 
-def check_step_count(scenario: Scenario, scenario_file: str | Path = "", overrides: Overrides | None = None) -> None:
-    """A transient run must take at most :data:`MAX_TRANSIENT_STEPS` steps of ``solver.time_step_s``."""
+def check_step_count(scenario: Scenario, scenario_file: str | Path = "", overrides: Overrides | None = None,
+                     vehicle: VehicleData | None = None) -> None:
+    """A transient run must take at most :data:`MAX_TRANSIENT_STEPS` steps: of ``solver.time_step_s``, or where the
+    scenario leaves it to the model, of the multibody car's ``multibody.time_step_s`` in the vehicle file (the
+    five-mass model's own step is 0.02 s)."""
     step = scenario.solver.time_step_s
     wind = wind_model(scenario.wind_model)
-    if step is None or (scenario.solver.method == "static" and not wind.transient_only):
+    if scenario.solver.method == "static" and not wind.transient_only:
         return
+    file, key = (overrides or Overrides()).where("solver.time_step_s", scenario_file)
+    if step is None:
+        mb = getattr(getattr(vehicle, "vehicle", None), "multibody", None)
+        if scenario.model != "multibody" or mb is None:
+            return
+        step, file, key = mb.time_step_s, vehicle.vehicle_file, "multibody.time_step_s"
     duration = wind.run_duration_s(scenario)
     steps = duration / step
     if steps > MAX_TRANSIENT_STEPS:
-        file, key = (overrides or Overrides()).where("solver.time_step_s", scenario_file)
         raise InputError(f"a time step of {step:g} s makes {steps:.3g} steps per run ({wind.name} runs of "
                          f"{duration:g} s); at most {MAX_TRANSIENT_STEPS:,} are allowed: give a step of at least "
                          f"{duration / MAX_TRANSIENT_STEPS:.3g} s", file, key)

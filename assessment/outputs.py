@@ -78,8 +78,9 @@ def write_text_atomic(path: Path, text: str) -> None:
 
 
 def named_write_error(err: OSError, path: str | Path) -> OSError:
-    """The write error ``err`` with the file it was writing (a failed ``write`` on a descriptor names none)."""
-    if err.filename or err.errno is None:
+    """The write error ``err`` naming the file it was writing, ``path`` (a failed ``write`` on a descriptor names
+    none, a failed rename names the temp file, which is gone by then)."""
+    if err.errno is None:
         return err
     return type(err)(err.errno, err.strerror, str(path))
 

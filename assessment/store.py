@@ -349,9 +349,9 @@ class ResultStore:
             os.replace(tmp, final)
         except OSError as err:      # e.g. a full disk: the caller names the file
             _remove_quietly(Path(tmp))
-            if err.filename or err.errno is None:
+            if err.errno is None:
                 raise
-            raise type(err)(err.errno, err.strerror, str(final)) from err
+            raise type(err)(err.errno, err.strerror, str(final)) from err    # the record, not its temp file
         except BaseException:
             _remove_quietly(Path(tmp))
             raise

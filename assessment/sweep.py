@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import wait as wait_connections
 from typing import Any, Callable, Mapping, Sequence
 
-from assessment.exit_codes import ExitCode
+from assessment.exit_codes import ENVIRONMENT_ERRNOS, ExitCode
 from assessment.store import (STATUS_FAILED, STATUS_OK, CanonicalJSONError, NonFiniteValueError,
                               PointRecord, ResultStore, SweepInputError, canonical_json,
                               check_point_id, inputs_hash)
@@ -80,7 +80,9 @@ _WORKER_DIED_REASON = ("WorkerDied: the worker process ended abruptly while eval
 TIMEOUT_KIND = "timeout"
 EXCEPTION_KIND = "exception"
 WORKER_DIED_KIND = "worker_died"
-RECOMPUTED_FAILURES = (TIMEOUT_KIND, EXCEPTION_KIND)
+ENVIRONMENT_KIND = "environment"
+"""A point whose worker could not write a file (``exit_codes.ENVIRONMENT_ERRNOS``: disk full, ...)."""
+RECOMPUTED_FAILURES = (TIMEOUT_KIND, EXCEPTION_KIND, ENVIRONMENT_KIND)
 """Failures a resumed run computes again: a timeout belongs to the run's limit, an exception in
 ``evaluate`` to the code (a programming error, fixed before resuming), not to the point."""
 
@@ -207,18 +209,23 @@ def _init_worker(parent_pid: int) -> None:
     """Worker initializer: leave Ctrl-C to the parent; exit when the parent dies; stdout to stderr.
 
     Whatever a worker prints (Exudyn's import note, solver chatter) goes to stderr, so that the
-    parent's stdout carries only the caller's machine-readable output.
+    parent's stdout carries only the caller's machine-readable output. ``parent_pid`` is the caller's pid; the
+    worker watches its actual parent, which is multiprocessing's forkserver with ``start_method="forkserver"``
+    (it ends with the caller).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)     # the engine ends its workers with SIGTERM
-    if _die_with_parent() and os.getppid() != parent_pid:
+    # the process that started this one: the caller (fork, spawn) or multiprocessing's forkserver, which ends
+    # when the caller does; a worker dies with it
+    parent = os.getppid()
+    if _die_with_parent() and os.getppid() != parent:
         os._exit(1)                                   # the parent died before the request took effect
     try:
         sys.stdout.flush()
         os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
     except (AttributeError, OSError, ValueError):  # no real file descriptors (e.g. captured)
         sys.stdout = sys.stderr
-    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
 def failed_outcome(reason: str, kind: str, tb: str | None, t0: float) -> Outcome:
@@ -244,6 +251,9 @@ def evaluate_outcome(evaluate: Callable, point: dict) -> Outcome:
     t0 = time.perf_counter()
     try:
         result = evaluate(point)
+    except OSError as exc:
+        kind = ENVIRONMENT_KIND if exc.errno in ENVIRONMENT_ERRNOS else EXCEPTION_KIND
+        return failed_outcome(f"{type(exc).__name__}: {exc}", kind, traceback.format_exc(), t0)
     except (Exception, SystemExit) as exc:
         return failed_outcome(f"{type(exc).__name__}: {exc}", EXCEPTION_KIND, traceback.format_exc(), t0)
     if not isinstance(result, Mapping):
@@ -327,12 +337,10 @@ def _stop_executor(executor: ProcessPoolExecutor) -> None:
     The processes are taken before ``shutdown``: on Python 3.9-3.13 ``shutdown(wait=False)`` drops the
     executor's process table (``_processes = None``), so terminating after it ended nothing and the workers
     ran on. Python 3.14 has ``terminate_workers`` for this."""
-    terminate = getattr(executor, "terminate_workers", None)  # Python >= 3.14
+    procs = list((getattr(executor, "_processes", None) or {}).values())  # private
+    terminate = getattr(executor, "terminate_workers", None)  # Python >= 3.14: SIGTERM, then shutdown
     if callable(terminate):
         terminate()
-        executor.shutdown(wait=False, cancel_futures=True)
-        return
-    procs = list((getattr(executor, "_processes", None) or {}).values())  # private, Python < 3.14
     executor.shutdown(wait=False, cancel_futures=True)
     for proc in procs:
         if proc.is_alive():

@@ -35,10 +35,19 @@ def _vehicle(tmp_path, change):
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs here")
 @pytest.mark.parametrize("option", ["--vehicle", "--scenario", "--reference", "--aero"])
 def test_a_fifo_input_is_refused_at_once(tmp_path, capsys, option):
+    import threading
     fifo = tmp_path / "input.yaml"
     os.mkfifo(fifo)
+    done = threading.Event()
+
+    def unblock():          # should the refusal regress, a blocked open gets a writer after 20 s (the test fails)
+        if not done.wait(20.0):
+            with open(fifo, "w", encoding="utf-8") as fh:
+                fh.write("schema_version: 1\n")
+    threading.Thread(target=unblock, daemon=True).start()
     t0 = time.monotonic()
     code = run_cwc.main([option, str(fifo), "--out", str(tmp_path / "o")])
+    done.set()
     err = capsys.readouterr().err
     assert time.monotonic() - t0 < 5.0          # nobody writes into the FIFO: an open would block for ever
     assert code == ExitCode.INPUT and "input.yaml" in err and "FIFO" in err and "expected a regular file" in err
@@ -52,6 +61,19 @@ def test_a_time_step_making_too_many_steps_is_refused_with_its_key(tmp_path, cap
     err = capsys.readouterr().err
     assert code == ExitCode.INPUT and "s.yaml" in err and "solver.time_step_s" in err and "at most 1,000,000" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_a_vehicle_file_step_making_too_many_steps_is_refused_with_its_key(tmp_path, capsys):
+    data = yaml.safe_load(open(data_file("vehicles", "ice3_intermediate.yaml"), encoding="utf-8"))
+    data["aerodynamics_file"] = str(data_file("aero", "illustrative_coach.yaml"))
+    data["multibody"]["time_step_s"] = 1e-12
+    data["multibody"]["output_sample_period_s"] = 1e-12
+    vehicle = tmp_path / "vehicle.yaml"
+    vehicle.write_text(yaml.safe_dump(data), encoding="utf-8")
+    code = run_cwc.main(["--vehicle", str(vehicle), "--model", "multibody", "--wind", "chinese_hat",
+                         "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == ExitCode.INPUT and "vehicle.yaml" in err and "multibody.time_step_s" in err
 
 
 @pytest.mark.parametrize("damage", ["{\"complete\": fal", "[1, 2]", ""])
@@ -70,35 +92,38 @@ def test_a_full_disk_is_an_environment_error_naming_the_file_and_resume_complete
     reference = tmp_path / "ref"
     assert run_cwc.main(FAST + ["--out", str(reference)]) == 0
     out = tmp_path / "o"
-    original = store.ResultStore.write
+    original = store.os.fsync
     calls = []
 
-    def full_disk(self, record):
-        calls.append(record.point_id)
-        if len(calls) == 2:       # the second record: the disk is full (os.write on the descriptor names no file)
+    def full_disk(fd):
+        calls.append(fd)
+        if len(calls) == 2:       # the second record's flush: the disk is full (a descriptor names no file)
             raise OSError(errno.ENOSPC, "No space left on device")
-        return original(self, record)
-    monkeypatch.setattr(store.ResultStore, "write", full_disk)
+        return original(fd)
+    monkeypatch.setattr(store.os, "fsync", full_disk)
     code = run_cwc.main(FAST + ["--out", str(out)])
     err = capsys.readouterr().err
     assert code == ExitCode.ENVIRONMENT, err
-    assert "No space left on device" in err and "--resume" in err and str(out) in err and "internal error" not in err
+    assert "No space left on device" in err and "--resume" in err and "internal error" not in err
+    assert str(out / "points" / "aq0.000_v0300.00.json") in err           # the record it was writing
     assert json.loads((out / "run.json").read_text())["complete"] is False
-    monkeypatch.setattr(store.ResultStore, "write", original)
+    assert not list((out / "points").glob(".*"))                          # no temp file left
+    monkeypatch.setattr(store.os, "fsync", original)
     assert run_cwc.main(FAST + ["--resume", "--out", str(out)]) == 0
     assert (out / "cwc.csv").read_text() == (reference / "cwc.csv").read_text()
 
 
-def test_a_write_error_names_the_file(tmp_path):
-    from assessment.outputs import write_text_atomic
-    target = tmp_path / "ro"
-    target.mkdir()
-    blocker = target / "x.csv"
-    blocker.mkdir()                               # a folder where the file goes: the rename fails
+def test_a_write_error_names_the_file_not_its_temp_file(tmp_path, monkeypatch):
+    from assessment import outputs
+    target = tmp_path / "cwc.csv"
+
+    def full(src, dst):       # a failed rename names its source: the temp file, removed right after
+        raise OSError(errno.ENOSPC, "No space left on device", src)
+    monkeypatch.setattr(outputs.os, "replace", full)
     with pytest.raises(OSError) as caught:
-        write_text_atomic(blocker, "text")
-    assert caught.value.filename and "x.csv" in str(caught.value.filename)
-    shutil.rmtree(target)
+        outputs.write_text_atomic(target, "text")
+    assert caught.value.filename == str(target) and caught.value.errno == errno.ENOSPC
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("change, key, expected", [
@@ -138,8 +163,21 @@ def test_a_really_full_disk_exits_5_and_the_copied_folder_resumes(tmp_path, caps
         assert "No space left on device" in err and str(disk / "o") in err and "--resume" in err
         shutil.copytree(disk / "o", tmp_path / "o")
     finally:
-        subprocess.run(["umount", str(disk)], capture_output=True)
+        subprocess.run(["umount", "-l", str(disk)], capture_output=True)
     assert json.loads((tmp_path / "o" / "run.json").read_text())["complete"] is False
     assert run_cwc.main(FAST + ["--resume", "--out", str(tmp_path / "o")]) == 0
     assert run_cwc.main(FAST + ["--out", str(tmp_path / "ref")]) == 0
     assert (tmp_path / "o" / "cwc.csv").read_text() == (tmp_path / "ref" / "cwc.csv").read_text()
+
+
+def test_a_worker_that_cannot_write_its_time_histories_exits_5(tmp_path, capsys, monkeypatch):
+    from assessment import evaluation
+
+    def full(path, *args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+    monkeypatch.setattr(evaluation, "write_time_histories", full)
+    code = run_cwc.main(["--speeds-kmh", "200", "--aq", "0", "--method", "transient", "--time-histories",
+                         "--no-plot", "--jobs", "1", "--quiet", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == ExitCode.ENVIRONMENT, err
+    assert "No space left on device" in err and "time_histories" in err and "--resume" in err

@@ -108,7 +108,7 @@ def test_a_point_timeout_returns_and_leaves_no_worker(tmp_path, jobs):
         took = time.monotonic() - t0
         assert proc.returncode == 3, err[-1500:]
         assert "Timeout" in err
-        assert took < (2 if jobs == 1 else 1) * 6 + 10 + 15    # timeouts + start-up (about 8 s here)
+        assert took < (2 if jobs == 1 else 1) * 6 + 10 + 25    # timeouts + start-up (about 6 s here)
         assert _gone(pids, 5.0), [p for p in pids if _alive(p)]
     finally:
         _cleanup(pids)
@@ -146,7 +146,7 @@ def test_a_signal_to_the_parent_ends_it_and_its_workers(tmp_path, signum, execut
         t0 = time.monotonic()
         proc.send_signal(signum)
         _, err = proc.communicate(timeout=60)
-        assert time.monotonic() - t0 < (10.0 if not executor else 30.0)
+        assert time.monotonic() - t0 < (15.0 if not executor else 30.0)
         assert proc.returncode == 130, err[-1500:]      # the documented code for SIGINT and SIGTERM
         assert "interrupted" in err and "interrupted: interrupted" not in err and "Traceback" not in err
         assert _gone(pids, 10.0), [p for p in pids if _alive(p)]

@@ -6,7 +6,7 @@ per point by the key ``"mode"``: ``"ok"`` (default), ``"raise"``, ``"nan"``, ``"
 non-dict), ``"object"``
 (returns a non-JSON value), ``"hang_while_flag"`` (waits while the file ``point["flag"]`` exists),
 ``"record_pid"`` (appends its process id to the file ``point["pid_file"]`` before its pause).
-``"sleep_s"`` adds a pause. [s]
+``"enospc"`` (raises the write error of a full disk), ``"sleep_s"`` adds a pause. [s]
 """
 import math
 import os
@@ -31,6 +31,8 @@ def polynomial(point):
         y = math.nan
     if mode == "exit":
         os._exit(7)
+    if mode == "enospc":
+        raise OSError(28, "No space left on device", f"out/{point['point_id']}.csv")
     if mode == "chatty":
         print(f"chatter from {point['point_id']}", flush=True)
     if mode == "list":

@@ -346,3 +346,24 @@ def test_an_executor_excludes_jobs_start_method_and_in_process():
             run_sweep(make_points(1), polynomial, executor=LocalProcesses(1), **extra)
     with pytest.raises(SweepInputError, match="jobs=0"):
         LocalProcesses(0)
+
+
+@pytest.mark.skipif("forkserver" not in __import__("multiprocessing").get_all_start_methods(),
+                    reason="no forkserver start method here")
+def test_forkserver_workers_run_their_points():
+    """Forkserver workers are children of multiprocessing's forkserver, not of the caller: their parent check
+    (they exit when their parent dies) must watch the forkserver, or every worker exits at start."""
+    points = make_points(3)
+    res = run_sweep(points, polynomial, jobs=2, start_method="forkserver")
+    assert [r.ok for r in res.records] == [True, True, True]
+
+
+def test_a_point_that_cannot_write_is_an_environment_failure_and_recomputed_on_resume(tmp_path):
+    from assessment.store import ResultStore
+    from assessment.sweep import ENVIRONMENT_KIND
+    points = make_points(2, modes={1: "enospc"})
+    store = ResultStore(tmp_path)
+    first = run_sweep(points, polynomial, jobs=1, store=store, in_process=True)
+    assert first.records[1].failure_kind == ENVIRONMENT_KIND and "No space left" in first.records[1].reason
+    again = run_sweep(make_points(2), polynomial, jobs=1, store=store, resume=True, in_process=True)
+    assert [r.ok for r in again.records] == [True, True]

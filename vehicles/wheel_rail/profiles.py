@@ -298,8 +298,8 @@ MIN_PROFILE_WIDTH = 0.02
 def _parse_simpack(path: Path) -> tuple[dict, np.ndarray]:
     try:
         if not stat.S_ISREG(os.stat(path).st_mode):     # a FIFO would block the open
-            raise ProfileFormatError(f"{path}: not a regular file (a FIFO, device or socket); expected a profile "
-                                     "file")
+            raise ProfileFormatError(f"{path}: not a regular file (a folder, FIFO, device or socket); expected a "
+                                     "profile file")
         with open(path, "rb") as fh:
             raw = fh.read(MAX_PROFILE_BYTES + 1)
     except OSError as exc:
