@@ -23,7 +23,7 @@ import pytest
 from assessment.evaluation import PointModel, open_point_case
 from assessment.inputs import Overrides, load_inputs
 from vehicles.contract import SimulationError
-from vehicles.multibody import case as mbcase
+from vehicles.multibody import sampling
 from wind.units import kmh_to_ms
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -130,7 +130,7 @@ def test_a_run_repeats_to_the_bit_whatever_ran_before():
         lifted = r.channels["windward_lifted"] == 1.0
         gear = int(np.argmin(r.wheel_loads[-1, :, 0] / q0[:, 0]))
         assert lifted[-1]
-        assert r.wheel_loads[-1, gear, 1] >= mbcase.LEE_LOAD_FRACTION * q0[gear].sum()
+        assert r.wheel_loads[-1, gear, 1] >= sampling.LEE_LOAD_FRACTION * q0[gear].sum()
         roll = r.channels["car_body_roll_to_lee_rad"]
         assert roll[-1] > roll[0]
 
@@ -155,7 +155,7 @@ def sampler_case(request):
 
 
 def _sampler(case):
-    s = mbcase._Sampler(case, 1)
+    s = sampling.Sampler(case, 1)
     s.vc = _FakeLaw()
     q0 = np.array(case.mbs.systemData.GetODE2Coordinates())
     s.get_q = lambda: s.q_now.copy()
@@ -190,7 +190,7 @@ def test_a_running_gear_unloaded_in_one_sample_is_a_failure(sampler_case):
     assert _feed(s, c, 0.0, [q] * 4, [q] * 4)
     assert not _feed(s, c, 0.01, [0.0, 0.0, q, q], [0.0, 0.0, q, q])
     assert "all wheels of running gear 1 unloaded at t = 0.0100 s" in s.failure
-    assert not s.truncate_at_lift_off(mbcase.OVERTURN_WINDOW_S) and s.stopped_at is None
+    assert not s.truncate_at_lift_off(sampling.OVERTURN_WINDOW_S) and s.stopped_at is None
 
 
 def test_a_wheelset_off_its_rails_and_a_non_finite_state_are_failures(sampler_case):
@@ -209,7 +209,7 @@ def test_a_wheelset_off_its_rails_and_a_non_finite_state_are_failures(sampler_ca
 def test_overturning_needs_the_lee_wheels_loaded_and_the_roll_growing(sampler_case):
     c = sampler_case
     q = c.static_wheel_loads[0, 0] / 2
-    hold = int(round(mbcase.LIFT_HOLD_S / c.sample_period_s))
+    hold = int(round(sampling.LIFT_HOLD_S / c.sample_period_s))
     # lifted windward wheels, lee wheels with the gear's load, roll growing: the hold ends the run as overturned
     s = _sampler(c)
     for i in range(hold + 2):
@@ -224,12 +224,12 @@ def test_overturning_needs_the_lee_wheels_loaded_and_the_roll_growing(sampler_ca
     s = _sampler(c)
     for i in range(5):
         _feed(s, c, 0.01 * i, [0.0, 0.0, q, q], [0.3 * q, 0.3 * q, q, q], roll=0.05 + 0.01 * i)
-    assert not s.truncate_at_lift_off(mbcase.OVERTURN_WINDOW_S)
+    assert not s.truncate_at_lift_off(sampling.OVERTURN_WINDOW_S)
     # with the evidence, a failure right after it is an overturning (a gust tips the car over fast)
     s = _sampler(c)
     for i in range(5):
         _feed(s, c, 0.01 * i, [0.0, 0.0, q, q], [2 * q, 2 * q, q, q], roll=0.05 + 0.01 * i)
-    assert s.truncate_at_lift_off(mbcase.OVERTURN_WINDOW_S) and "then no equilibrium" in s.evidence
+    assert s.truncate_at_lift_off(sampling.OVERTURN_WINDOW_S) and "then no equilibrium" in s.evidence
     # ... and a gear unloaded right after the evidence is the end of that overturning, said so
     s = _sampler(c)
     for i in range(5):

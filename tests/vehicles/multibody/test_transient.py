@@ -16,7 +16,7 @@ from assessment.scenario import Scenario
 from assessment.unloading import gear_unloading
 from tests.vehicles.multibody import helpers as H
 from vehicles.multibody import car
-from vehicles.multibody.case import LIFT_FRACTION, LIFT_HOLD_S
+from vehicles.multibody.sampling import LIFT_FRACTION, LIFT_HOLD_S
 from vehicles.wheel_rail import fast
 from wind.records import load_record
 
