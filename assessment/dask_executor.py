@@ -274,7 +274,8 @@ def local_cluster(n_workers: int, worker_retries: int = DEFAULT_WORKER_RETRIES):
     with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
         cluster = distributed.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                            host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                           scheduler_kwargs={"allowed_failures": worker_retries})
+                                           scheduler_kwargs={"allowed_failures": worker_retries},
+                                           silence_logs=logging.ERROR)
     try:
         with distributed.Client(cluster, set_as_default=False) as client:
             client.register_plugin(_worker_plugin(), name=_PLUGIN_NAME)
@@ -361,6 +362,12 @@ class DaskExecutor(SweepExecutor):
                                       f"({type(exc).__name__}: {exc})") from exc
             try:
                 yield client
+            except KeyboardInterrupt:
+                # the teardown of an interrupted run's cluster logs the comms it cuts (with tracebacks): the run
+                # has said what it stopped, so Dask's own loggers stay quiet from here
+                for name in ("distributed", "tornado"):
+                    logging.getLogger(name).setLevel(logging.CRITICAL)
+                raise
             finally:
                 client.close()
         finally:
