@@ -85,31 +85,30 @@ def _fmt(value):
     return value
 
 
-class PointsEnvironmentError(OSError):
-    """Points whose worker could not write a file (disk full, ...: ``exit_codes.ENVIRONMENT_ERRNOS``): exit code 5;
-    a resumed run computes them again."""
+class PointsError(RuntimeError):
+    """Points that ended without a result of the model (their records are in the store; a resumed run computes
+    them again). ``records``: those points' records; the message names how many and the first one."""
+
+    what = "failed"
 
     def __init__(self, records):
         self.records = tuple(records)
         first = self.records[0]
-        super().__init__(f"{len(self.records)} point(s) could not write their files; first {first.point_id}: "
-                         f"{first.reason}")
-
-    def __str__(self) -> str:
-        return self.args[0]
+        super().__init__(f"{len(self.records)} point(s) {self.what}; first {first.point_id}: {first.reason}")
 
 
-class PointsInternalError(RuntimeError):
-    """Points failed with a programming error (not a simulation failure): an internal error.
+class PointsEnvironmentError(PointsError):
+    """Points whose worker could not write a file (disk full, ...: ``exit_codes.ENVIRONMENT_ERRNOS``): exit code
+    5."""
 
-    Their records (with tracebacks) are in the store; a resumed run computes them again.
-    """
+    what = "could not write their files"
 
-    def __init__(self, records):
-        self.records = tuple(records)
-        first = self.records[0]
-        super().__init__(f"{len(self.records)} point(s) failed with an internal error; first "
-                         f"{first.point_id}: {first.reason}")
+
+class PointsInternalError(PointsError):
+    """Points failed with a programming error (not a simulation failure): an internal error (their records carry
+    the tracebacks)."""
+
+    what = "failed with an internal error"
 
 
 def default_jobs(scenario) -> int:

@@ -181,3 +181,25 @@ def test_a_worker_that_cannot_write_its_time_histories_exits_5(tmp_path, capsys,
     err = capsys.readouterr().err
     assert code == ExitCode.ENVIRONMENT, err
     assert "No space left on device" in err and "time_histories" in err and "--resume" in err
+
+
+@pytest.mark.parametrize("stage", ["primary", "secondary"])
+def test_the_sag_limit_is_the_five_mass_models_own_static_deflection(tmp_path, stage):
+    """The refusal's static deflection is the five-mass model's preload per side over the side's springs
+    (``vehicles.five_mass._preloads``, the offsets the model builds): a stiffness giving 0.49 m there is accepted,
+    0.51 m refused."""
+    from vehicles import five_mass
+    from vehicles.records import MAX_STATIC_DEFLECTION_M, STANDARD_GRAVITY, load_vehicle
+    from wind.records import InputError
+    base = load_vehicle(data_file("vehicles", "ice3_intermediate.yaml")).mechanics
+    primary, secondary = five_mass._preloads(base, STANDARD_GRAVITY)
+    preload = {"primary": primary, "secondary": secondary}[stage]
+    n = getattr(base, stage).elements_per_side
+    for sag, refused in ((0.98 * MAX_STATIC_DEFLECTION_M, False), (1.02 * MAX_STATIC_DEFLECTION_M, True)):
+        k = preload / (n * sag)
+        path = _vehicle(tmp_path, lambda m, k=k: m[stage]["vertical"].update(stiffness=k))
+        if refused:
+            with pytest.raises(InputError, match=f"mechanics.{stage}.vertical.stiffness"):
+                load_vehicle(path)
+        else:
+            load_vehicle(path)
