@@ -382,6 +382,63 @@ def _quasi_static_start(case, vehicle_data, scenario, ctx: PointContext, a_q_ms2
         return QuasiStaticGuess(other, estimate_ctx, vehicle_data.mechanics.contact_distance).guess(scenario.search)
 
 
+def _search(case, model: PointModel, vehicle_data, scenario, a_q_ms2: float, max_unloading):
+    """The critical-wind search of a point: from the first guess of the cheaper model or the quasi-static guess
+    (secant steps), else Brent's method on a bracket."""
+    search = scenario.search
+    start = None
+    if search.quasi_static_guess and search.bracket_from_static_estimate and not model.static:
+        if search.cheaper_model_guess and getattr(case, "first_guess_model", None):
+            start = _cheaper_model_start(case.first_guess_model, vehicle_data, scenario, model.ctx, a_q_ms2)
+        if start is None:
+            start = _quasi_static_start(case, vehicle_data, scenario, model.ctx, a_q_ms2)
+    if start is not None:
+        return critical_wind_speed_from_guess(max_unloading, start[0], start[1], search.unloading_limit,
+                                              search.max_wind_speed_ms, search.wind_speed_tolerance_ms,
+                                              search.unloading_tolerance, search.max_evaluations,
+                                              accept_secant_root=search.accept_secant_root, amplified_slope=True,
+                                              same_branch=lambda a, b: same_branch(model.places, a, b))
+    bracket = search.initial_bracket_ms
+    if search.bracket_from_static_estimate and not model.static:
+        bracket = _estimated_bracket(case, vehicle_data, scenario, model.ctx, a_q_ms2) or bracket
+    return critical_wind_speed(max_unloading, search.unloading_limit, bracket, search.max_wind_speed_ms,
+                               search.wind_speed_tolerance_ms, search.unloading_tolerance, search.max_evaluations)
+
+
+def _cheaper_model_start(model_name: str, vehicle_data, scenario, ctx: PointContext, a_q_ms2: float):
+    """(guess, slope) from the search of a cheaper transient model of the same vehicle on the point's own load
+    histories (the same realisation or gust placement), or None when that search finds no critical wind speed.
+
+    The guess is its critical wind speed, the slope the secant of its two evaluations closest to it on either
+    side of the limit (or its last two). A failure of the cheaper model only drops the guess (the quasi-static
+    one takes over)."""
+    try:
+        with open_point_case(vehicle_data, scenario, ctx.train_speed_ms, a_q_ms2, model=model_name) as other:
+            cheap = PointModel(other, vehicle_data, scenario, ctx.train_speed_ms, ctx.realisation)
+            res = _search(other, cheap, vehicle_data, scenario, a_q_ms2, lambda u: float(np.max(cheap(u))))
+    except SimulationError as err:
+        log.info("no first guess from the %s model (%s)", model_name, err)
+        return None
+    if res.status != "ok" or not math.isfinite(res.wind_speed_ms):
+        return None
+    return res.wind_speed_ms, _slope_at_root(res.history, scenario.search.unloading_limit)
+
+
+def _slope_at_root(history, limit: float) -> float | None:
+    """d(dQ/Q0)/du at the root from a search's evaluations: the secant of the closest ones on both sides of the
+    limit, else of the last two; None when it is not positive."""
+    below = [p for p in history if p[1] < limit]
+    above = [p for p in history if p[1] >= limit]
+    if below and above:
+        (u_a, f_a), (u_b, f_b) = max(below), min(above)
+    elif len(history) >= 2:
+        (u_a, f_a), (u_b, f_b) = history[-2], history[-1]
+    else:
+        return None
+    slope = (f_b - f_a) / (u_b - u_a) if u_b != u_a else math.nan
+    return slope if math.isfinite(slope) and slope > 0 else None
+
+
 def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_kmh: float, a_q_ms2: float,
                    realisation: int = -1,
                    time_history_file: str | None = None, case_options: dict | None = None) -> CWCPoint:
@@ -405,27 +462,11 @@ def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_km
                 per_gear[u] = model(u)
                 return float(np.max(per_gear[u]))
 
-            start = None
-            if search.quasi_static_guess and search.bracket_from_static_estimate and not model.static:
-                start = _quasi_static_start(case, vehicle_data, scenario, model.ctx, a_q_ms2)
-            if start is not None:
-                res = critical_wind_speed_from_guess(max_unloading, start[0], start[1], search.unloading_limit,
-                                                     search.max_wind_speed_ms, search.wind_speed_tolerance_ms,
-                                                     search.unloading_tolerance, search.max_evaluations,
-                                                     accept_secant_root=search.accept_secant_root,
-                                                     amplified_slope=True,
-                                                     same_branch=lambda a, b: same_branch(model.places, a, b))
-                if res.interpolated_between is not None:   # per running gear, the same secant
-                    u_a, u_b = res.interpolated_between
-                    w = (res.wind_speed_ms - u_a) / (u_b - u_a)
-                    per_gear[res.wind_speed_ms] = (1 - w) * per_gear[u_a] + w * per_gear[u_b]
-            else:
-                bracket = search.initial_bracket_ms
-                if search.bracket_from_static_estimate and not model.static:
-                    bracket = _estimated_bracket(case, vehicle_data, scenario, model.ctx, a_q_ms2) or bracket
-                res = critical_wind_speed(max_unloading, search.unloading_limit, bracket,
-                                          search.max_wind_speed_ms, search.wind_speed_tolerance_ms,
-                                          search.unloading_tolerance, search.max_evaluations)
+            res = _search(case, model, vehicle_data, scenario, a_q_ms2, max_unloading)
+            if res.interpolated_between is not None:   # per running gear, the same secant
+                u_a, u_b = res.interpolated_between
+                w = (res.wind_speed_ms - u_a) / (u_b - u_a)
+                per_gear[res.wind_speed_ms] = (1 - w) * per_gear[u_a] + w * per_gear[u_b]
             if time_history_file is not None and math.isfinite(res.wind_speed_ms) and not model.static:
                 # (at a secant root this runs the model at the critical wind speed for the files)
                 write_time_histories(time_history_file, model, res.wind_speed_ms)

@@ -53,6 +53,10 @@ class SearchSettings:
         "unloading_tolerance, and both runs read their maximum at the same run, running gear and instant "
         "(about 2.2 instead of 2.9 runs per stochastic point); false: the result is always a run's wind speed",
         True)
+    cheaper_model_guess: bool = spec(
+        "-", "with quasi_static_guess, on a model that names a cheaper transient model of the same vehicle (the "
+        "multibody car: the five-mass model): start at that model's critical wind speed of the point's own load "
+        "histories, with its slope, instead of the quasi-static guess; false: the quasi-static guess", True)
     bracket_from_static_estimate: bool = spec(
         "-", "transient and unsteady runs: start from a bracket around the static steady-wind critical speed "
         "(a cheap estimate) instead of initial_bracket_ms", True)

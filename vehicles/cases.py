@@ -255,6 +255,54 @@ class ExudynCase:
         raise NoStaticPathError(f"the {type(self).__name__} model has no static solution path; it is "
                                 "assessed by transient runs (solver.method: transient)")
 
+    # -- restart ---------------------------------------------------------------------------------------
+    def set_car_loads(self, front: ArrayLike, rear: ArrayLike) -> None:
+        """Constant half-car loads on the car body (a model with a linearisation implements it)."""
+        raise NotImplementedError
+
+    def check_equilibrium(self) -> None:
+        """A SimulationError when the equilibrium just solved is not the vehicle's (a model may check)."""
+
+    def linearised_rates(self, front: ArrayLike, rear: ArrayLike) -> np.ndarray:
+        """The decay rates -Re(lambda) of the model linearised at its equilibrium under constant half-car loads,
+        in increasing order [1/s]: ``ComputeLinearizedSystem`` in the constraints' null space, the first-order
+        eigenvalues of M, D, K. The initial values are restored and the car loads set to zero afterwards.
+
+        Raises
+        ------
+        SimulationError
+            No equilibrium under the loads, or no linearisation there.
+        """
+        mbs = self.mbs
+        before = mbs.systemData.GetSystemState(exu.ConfigurationType.Initial)
+        try:
+            self.set_car_loads(front, rear)
+            self.solve_static(self.static_settings, update_initial_values=True, what="loaded equilibrium")
+            self.check_equilibrium()
+            m, k, d = mbs.ComputeLinearizedSystem(self.static_settings, projectIntoConstraintNullspace=True)[:3]
+            n = m.shape[0]
+            a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
+            return np.sort(-np.linalg.eigvals(a).real)
+        except (exu.SolverError, exu.InternalError, np.linalg.LinAlgError) as err:
+            raise SimulationError(f"no linearisation at the loaded equilibrium: {err}") from None
+        finally:
+            mbs.systemData.SetSystemState(before, configuration=exu.ConfigurationType.Initial)
+            self.set_car_loads(np.zeros(6), np.zeros(6))
+
+    def slowest_decay_rate(self, front: ArrayLike, rear: ArrayLike) -> float:
+        """The smallest decay rate of :meth:`linearised_rates` [1/s]."""
+        return float(self.linearised_rates(front, rear)[0])
+
+    SETTLING_TIME_CONSTANTS = 10.0
+    """:meth:`restart_settling_s` in time constants of the slowest-decaying mode."""
+
+    def restart_settling_s(self, front: ArrayLike, rear: ArrayLike) -> float:
+        """How long a run started from the state of a run under other loads takes to become its own, near
+        constant half-car loads: :data:`SETTLING_TIME_CONSTANTS` over :meth:`slowest_decay_rate` there [s];
+        infinite when a mode does not decay. (The models that restart say why this holds for them.)"""
+        rate = self.slowest_decay_rate(front, rear)
+        return self.SETTLING_TIME_CONSTANTS / rate if rate > 0 else float("inf")
+
     # -- lifetime --------------------------------------------------------------------------------------
     def close(self) -> None:
         """Free the system (and the symbolic user functions)."""
@@ -302,8 +350,6 @@ class FiveMassCase(ExudynCase):
     a relative tolerance of 1e-8 (docs/benchmarks.md)."""
 
     restarts = True
-    SETTLING_TIME_CONSTANTS = 10.0
-    """:meth:`restart_settling_s` in time constants of the slowest-decaying mode."""
 
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, wheelset_bodies: bool = False,
                  separate_anti_roll_bars: bool = False):
@@ -367,33 +413,15 @@ class FiveMassCase(ExudynCase):
         five_mass.set_car_loads(self.mbs, self.handles, front, rear)
         return windward_lee(self._solve_static(), self.sign)
 
-    def slowest_decay_rate(self, front: ArrayLike, rear: ArrayLike) -> float:
-        """The smallest decay rate -Re(lambda) of the model linearised at its equilibrium under constant half-car
-        loads (``ComputeLinearizedSystem`` in the constraints' null space, the first-order eigenvalues of M, D,
-        K) [1/s]. The initial values are restored and the car loads set to zero afterwards.
+    def set_car_loads(self, front: ArrayLike, rear: ArrayLike) -> None:
+        """Constant half-car loads on the car body (the static path and the linearisation)."""
+        five_mass.set_car_loads(self.mbs, self.handles, front, rear)
 
-        Raises
-        ------
-        SimulationError
-            No equilibrium under the loads, or no linearisation there.
-        """
-        mbs = self.mbs
-        before = mbs.systemData.GetSystemState(exu.ConfigurationType.Initial)
-        try:
-            five_mass.set_car_loads(mbs, self.handles, front, rear)
-            self.solve_static(self.static_settings, update_initial_values=True, what="loaded equilibrium")
-            if not self._plausible():
-                raise SimulationError("the loaded equilibrium is not plausible (a body rotated by more than "
-                                      f"{self.MAX_PLAUSIBLE_ROTATION_RAD} rad)")
-            m, k, d = mbs.ComputeLinearizedSystem(self.static_settings, projectIntoConstraintNullspace=True)[:3]
-            n = m.shape[0]
-            a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
-            return float(np.min(-np.linalg.eigvals(a).real))
-        except (exu.SolverError, exu.InternalError, np.linalg.LinAlgError) as err:
-            raise SimulationError(f"no linearisation at the loaded equilibrium: {err}") from None
-        finally:
-            mbs.systemData.SetSystemState(before, configuration=exu.ConfigurationType.Initial)
-            five_mass.set_car_loads(mbs, self.handles, np.zeros(6), np.zeros(6))
+    def check_equilibrium(self) -> None:
+        """A SimulationError when the solved equilibrium is a spurious root (a body rotated too far)."""
+        if not self._plausible():
+            raise SimulationError("the loaded equilibrium is not plausible (a body rotated by more than "
+                                  f"{self.MAX_PLAUSIBLE_ROTATION_RAD} rad)")
 
     def restart_settling_s(self, front: ArrayLike, rear: ArrayLike) -> float:
         """How long a run started from the state of a run at another wind speed takes to become its own, near
@@ -407,8 +435,7 @@ class FiveMassCase(ExudynCase):
         10 % below to 10 % above (largest seen 1.2e-6; tests/vehicles/test_restart.py); the 20 ms step's own
         error is 1.5-3.4e-4. Infinite when a mode does not decay.
         """
-        rate = self.slowest_decay_rate(front, rear)
-        return self.SETTLING_TIME_CONSTANTS / rate if rate > 0 else float("inf")
+        return super().restart_settling_s(front, rear)
 
     def transient(self, history: LoadHistory, end_time_s: float, start: RunState | None = None,
                   state_period_s: float | None = None) -> CaseResult:

@@ -19,7 +19,7 @@ import numpy as np
 import exudyn as exu
 
 from vehicles.cases import ExudynCase
-from vehicles.contract import CaseResult, CaseSettings, SimulationError, windward_lee
+from vehicles.contract import CaseResult, CaseSettings, RunState, SimulationError, windward_lee
 from vehicles.multibody import car, views
 from vehicles.multibody.sampling import OVERTURN_WINDOW_S, Sampler, linear_loads
 from vehicles.wheel_rail import geometry, profiles, tables
@@ -170,6 +170,14 @@ class MultibodyCase(ExudynCase):
 
     has_static_path = False
     retries_with_reduced_step = True
+    restarts = True
+    first_guess_model = "five_mass"
+    """The cheaper transient model of the same vehicle whose critical wind speed on the same load histories starts
+    a search of this one (``search.cheaper_model_guess``)."""
+    DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-3
+    """Within 2e-6 in dQ/Q0 of 1e-8 over 110 s stochastic runs near the critical wind (rigid and IRW at 300 km/h,
+    rigid at 160 km/h), 15-30x below the 10 ms step's own error; against 1e-5 about 2.1 instead of 3.0 Newton
+    iterations per step and half the Jacobians (the convergence table in docs/multibody.md sec. 5)."""
     ADAPT_INITIAL_RESIDUAL = False
     """Exudyn's default (True) accepted diverged steps as converged when a wheel crossed the contact-point jump
     of S1002 / UIC 60 within a step (docs/multibody.md sec. 4); with False such a step fails and Exudyn
@@ -228,8 +236,9 @@ class MultibodyCase(ExudynCase):
         return q
 
     # -- transient -------------------------------------------------------------------------------------
-    def transient(self, history, end_time_s: float) -> CaseResult:
-        """Run the car under a load history from its equilibrium on the track under gravity and a_q.
+    def transient(self, history, end_time_s: float, start: RunState | None = None,
+                  state_period_s: float | None = None) -> CaseResult:
+        """Run the car under a load history from its equilibrium on the track under gravity and a_q, or from a state.
 
         Parameters
         ----------
@@ -237,6 +246,12 @@ class MultibodyCase(ExudynCase):
             Half-car loads on a uniform time grid covering [0, end_time_s].
         end_time_s : float
             Simulated time [s].
+        start : RunState, optional
+            Start there instead (a state a run of this case recorded); the result then covers [start.time_s,
+            end_time_s].
+        state_period_s : float, optional
+            Record the run's states this often, at output samples on the sample grid
+            (:attr:`CaseResult.states`; a sample that a step reduction moved off the grid records none).
 
         Returns
         -------
@@ -256,17 +271,19 @@ class MultibodyCase(ExudynCase):
         """
         mbs, h = self.mbs, self.handles
         car.set_car_loads(mbs, h, np.zeros(6), np.zeros(6))
+        state, start_time_s = (self.start_state, 0.0) if start is None else (start.data, start.time_s)
         for configuration in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):   # sample 0 reads Current
-            mbs.systemData.SetSystemState(self.start_state, configuration=configuration)
-        sampler = Sampler(self, int(round(self.sample_period_s / self.time_step_s)))
-        if not sampler.record(0.0):
+            mbs.systemData.SetSystemState(list(state), configuration=configuration)
+        sampler = Sampler(self, int(round(self.sample_period_s / self.time_step_s)), start_time_s, state_period_s)
+        if not sampler.record(start_time_s):
             raise SimulationError(f"the start state is not the car's: {sampler.failure}")
         mbs.SetPostStepUserFunction(sampler)
         car.set_spin_locks(mbs, h, False)
         self._sampler = sampler
         t0, c0 = time.perf_counter(), time.process_time()
         try:
-            self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0], self.sample_period_s)
+            self.solve_dynamic(history, end_time_s, h.force_load, h.torque_load, h.bogie_x[0], self.sample_period_s,
+                               start=None if start is None else RunState(start_time_s, tuple(state)))
             if sampler.failure is not None:        # the sampler stopped a run whose state is not the car's
                 raise SimulationError(sampler.failure)
         except SimulationError as err:
@@ -305,7 +322,40 @@ class MultibodyCase(ExudynCase):
         return CaseResult(times, np.ascontiguousarray(windward_lee(self._per_gear(forces), self.sign)),
                           self.static_wheel_loads, np.ascontiguousarray(windward_lee(forces, self.sign)),
                           self._channels(run, times), overturned=sampler.stopped_at is not None,
-                          diagnostics=diagnostics)
+                          states=tuple(sampler.states_recorded), diagnostics=diagnostics)
+
+    # -- restart ---------------------------------------------------------------------------------------
+    def set_car_loads(self, front, rear) -> None:
+        """Constant half-car loads on the car body (the linearisation of :meth:`restart_settling_s`)."""
+        car.set_car_loads(self.mbs, self.handles, front, rear)
+
+    def check_equilibrium(self) -> None:
+        """The loaded equilibrium must be the car's: finite, every wheelset within the contact table's range."""
+        sampler = Sampler(self, 1)
+        if not sampler.record(0.0):
+            raise SimulationError(f"the loaded equilibrium is not the car's: {sampler.failure}")
+
+    def slowest_decay_rate(self, front, rear) -> float:
+        """The smallest decay rate of the car linearised at its equilibrium under constant half-car loads, spin
+        locked [1/s].
+
+        The static solution holds the rigid wheelsets' spin perturbation (``car.set_spin_locks``); freed, each
+        spin angle adds a zero eigenvalue (the angle enters no force: a cyclic coordinate), while its rate is
+        damped by the longitudinal creep within milliseconds, far faster than the modes that decide here. The
+        linearisation keeps the creep forces' velocity terms at the train speed (the contact element's
+        Jacobian), so the kinematic (hunting) modes of the wheelsets are among the eigenvalues."""
+        return super().slowest_decay_rate(front, rear)
+
+    def restart_settling_s(self, front, rear) -> float:
+        """How long a run started from the state of a run under other loads takes to become its own, near
+        constant half-car loads: ten time constants of the slowest mode of the linearised car there [s].
+
+        The default car's slowest mode decays at 0.65 1/s at rest and at 0.33 1/s under the wind near its
+        critical speed (the lateral bump stops closed), so the settling is about 31 s there; the restart tests
+        (tests/vehicles/multibody/test_restart.py) measure the filtered unloading against the full run's after
+        it. The linearisation is the model's own (``ComputeLinearizedSystem`` of the Exudyn system), a few tens
+        of milliseconds; a measured decay would need extra runs per point."""
+        return super().restart_settling_s(front, rear)
 
     def _channels(self, run, times) -> dict:
         s = self.sign

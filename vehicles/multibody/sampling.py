@@ -4,12 +4,14 @@ sample, the overturning stop (on its evidence only) and the refusal of states th
 """
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 import exudyn as exu
 
+from vehicles.contract import RunState
 from vehicles.wheel_rail.fast import OUTPUTS
 
 if TYPE_CHECKING:
@@ -74,8 +76,16 @@ class Sampler:
     counts the steps Exudyn reduced below the nominal step after Newton failures (:attr:`reduced_steps`).
     """
 
-    def __init__(self, case: MultibodyCase, every: int):
-        self.case, self.every, self.last = case, max(int(every), 1), 0
+    def __init__(self, case: MultibodyCase, every: int, start_time_s: float = 0.0, state_period_s: float | None = None):
+        self.case, self.every = case, max(int(every), 1)
+        self.period = self.every * case.time_step_s
+        self.first = int(round(start_time_s / self.period))      # the grid index of the start sample
+        if abs(self.first * self.period - start_time_s) > 1e-6 * case.time_step_s:
+            raise ValueError(f"a run's start ({start_time_s} s) must lie on the sample grid ({self.period} s)")
+        self.last = self.first
+        self.state_every = max(1, int(round(state_period_s / self.period))) if state_period_s else 0
+        self.states_recorded = []
+        self.get_state = case.mbs.systemData.GetSystemState
         self.inv_h = 1.0 / case.time_step_s
         h, mbs = case.handles, case.mbs
         self.mbs = mbs
@@ -89,8 +99,7 @@ class Sampler:
         self.ws_ref, self.tr_ref = references(h.nodes["wheelsets"]), references(h.nodes["track_bodies"])
         # lateral offset wheelset - track body in the reference configuration, and the contact table's range
         self.y_offset = (self.ws_ref[:, 1] - self.tr_ref[:, 1]).tolist()
-        self.y_ws = [int(i) + 1 for i in self.ws_index]
-        self.y_tr = [int(i) + 1 for i in self.tr_index]
+        self.y_pairs = np.column_stack([self.ws_index + 1, self.tr_index + 1]).ravel()   # lateral y: wheelset, track
         self.y_max = min(abs(float(case.table.u[0])), abs(float(case.table.u[-1])))
         self.linear = None if case.contact_kind == "wheel_rail" else (h.contact, case.mech.contact_distance)
         if self.linear is None:
@@ -100,10 +109,11 @@ class Sampler:
         side = 0 if case.sign > 0 else 1                       # windward wheel: right for wind from the right
         self.windward, self.lee = _Q_RIGHT + side, _Q_RIGHT + 1 - side
         n = case.mb.wheelsets_per_bogie
-        self.gears = [range(g * n, (g + 1) * n) for g in range(2)]
+        self.gears = [list(range(g * n, (g + 1) * n)) for g in range(2)]
         q0 = case.static_wheel_loads
-        self.lift_limit = [LIFT_FRACTION * q for q in q0[:, 0]]
-        self.gear_load = [float(q0[g].sum()) for g in range(len(q0))]
+        self.gear_load = [float(q) for q in q0.sum(axis=1)]
+        self.lift_limits = [(LIFT_FRACTION * float(q0[g, 0]), LEE_LOAD_FRACTION * self.gear_load[g]) for g in range(2)]
+        self.unloaded_limit = [LIFT_FRACTION * q for q in self.gear_load]
         self.hold_steps = int(round(LIFT_HOLD_S / case.sample_period_s))
         self.window_samples = max(1, int(round(OVERTURN_WINDOW_S / case.sample_period_s)))
         self.lifted = 0
@@ -115,52 +125,62 @@ class Sampler:
         self.times, self.q, self.qt, self.loads, self.lift_flags, self.lifted_gear = [], [], [], [], [], []
         self.roll = []
 
-    def _refuse(self, t: float, q, loads) -> str | None:
-        """Why the state at t is not the car's (None: it is)."""
-        if not np.isfinite(loads).all():
+    def _refuse(self, t: float, q, loads: list, windward: list, lee: list) -> str | None:
+        """Why the state at t is not the car's (None: it is); ``loads`` the law's outputs per wheelset,
+        ``windward``/``lee`` the vertical force of each running gear's sides [N] (plain lists: a sample is taken
+        every step, and Python floats are cheaper than numpy's small-array calls here)."""
+        if not math.isfinite(sum(windward) + sum(lee) + sum(map(sum, loads))):
             return f"the contact forces became non-finite at t = {t:.4f} s (a diverging step)"
-        for k, (iw, it, off) in enumerate(zip(self.y_ws, self.y_tr, self.y_offset)):
-            dy = q[iw] - q[it] + off
+        y = q[self.y_pairs].tolist()
+        for k, off in enumerate(self.y_offset):
+            dy = y[2 * k] - y[2 * k + 1] + off
             if abs(dy) > self.y_max:
                 return (f"wheelset {k + 1} left its rails at t = {t:.4f} s ({1e3 * dy:.1f} mm against its track, "
                         f"beyond the contact table's +-{1e3 * self.y_max:.0f} mm): a diverging step")
-        for g, gear in enumerate(self.gears):
-            total = sum(loads[k][self.windward] + loads[k][self.lee] for k in gear)
-            if total < LIFT_FRACTION * self.gear_load[g]:
+        for g, limit in enumerate(self.unloaded_limit):
+            total = windward[g] + lee[g]
+            if total < limit:
                 before = ""
                 if self.loads:
-                    was = sum(self.loads[-1][k][self.windward] + self.loads[-1][k][self.lee] for k in gear)
+                    was = sum(self.loads[-1][k][self.windward] + self.loads[-1][k][self.lee] for k in self.gears[g])
                     before = f", {was / 1e3:.1f} kN at t = {self.times[-1]:.4f} s"
                 return (f"all wheels of running gear {g + 1} unloaded at t = {t:.4f} s (they carry "
                         f"{total / 1e3:.3g} kN{before}): a wheelset thrown off its rails by a diverging step, "
                         "not an overturning")
         return None
 
-    def record(self, t: float) -> bool:
+    def record(self, t: float, index: int | None = None) -> bool:
+        """Keep the state at t (grid index ``index``; None: the start sample); False ends the run (overturning,
+        or :attr:`failure` set)."""
         q, qt = self.get_q(), self.get_qt()
-        if not (np.isfinite(q).all() and np.isfinite(qt).all()):   # before the law, which refuses NaN inputs
+        if not math.isfinite(float(q.sum()) + float(qt.sum())):   # before the law, which refuses NaN inputs
             refused = f"the state became non-finite at t = {t:.4f} s (a diverging step)"
         else:
             if self.linear is None:
                 loads = self.vc.loads(q[self.vc_index].tolist(), qt[self.vc_index].tolist())
             else:
                 loads = linear_loads(self.case.mbs, *self.linear)
-            refused = self._refuse(t, q, loads)
+            w, e = self.windward, self.lee
+            windward = [sum(loads[k][w] for k in ks) for ks in self.gears]
+            lee = [sum(loads[k][e] for k in ks) for ks in self.gears]
+            refused = self._refuse(t, q, loads, windward, lee)
         if refused is not None:
             # at the very end of a real overturning all wheels may be unloaded too, after the evidence
             if not self.truncate_at_lift_off(OVERTURN_WINDOW_S, then=refused):
                 self.failure = refused
             return False
+        index = self.first if index is None else index
+        if self.state_every and index % self.state_every == 0 \
+                and abs(t - index * self.period) <= 1e-6 * self.case.time_step_s:
+            self.states_recorded.append(RunState(index * self.period, tuple(self.get_state())))
         self.times.append(t)
         self.q.append(q)
         self.qt.append(qt)
         self.loads.append(loads)
         self.roll.append(-self.case.sign * float(q[self.car_index + 3]))
-        w, lee = self.windward, self.lee
         gear = -1
-        for g, (ks, limit) in enumerate(zip(self.gears, self.lift_limit)):
-            if (sum(loads[k][w] for k in ks) < limit
-                    and sum(loads[k][lee] for k in ks) >= LEE_LOAD_FRACTION * self.gear_load[g]):
+        for g, (limit, lee_limit) in enumerate(self.lift_limits):
+            if windward[g] < limit and lee[g] >= lee_limit:
                 gear = g
                 break
         self.lift_flags.append(1.0 if gear >= 0 else 0.0)
@@ -227,10 +247,9 @@ class Sampler:
         # a sample at the first step that reaches the next sample time; after a step reduction (a Newton
         # failure: Exudyn halves the step and may keep it) the steps no longer land on the sample grid,
         # so the samples keep their own times and are interpolated onto the grid afterwards (arrays())
-        period = self.every * self.case.time_step_s
-        if t >= (self.last + 1) * period - 1e-6 * self.case.time_step_s:
-            self.last = int(t / period + 1e-6)
-            return self.record(t)
+        if t >= (self.last + 1) * self.period - 1e-6 * self.case.time_step_s:
+            self.last = int(t / self.period + 1e-6)
+            return self.record(t, self.last)
         return True
 
     def arrays(self) -> dict:
@@ -239,8 +258,8 @@ class Sampler:
         with numpy: the track body turns about x only, so disp_y = cos(phi_t) dy + sin(phi_t) dz)."""
         q, qt, loads = np.array(self.q), np.array(self.qt), np.array(self.loads, dtype=float)
         times, lifted = np.array(self.times), np.array(self.lift_flags)
-        period = self.every * self.case.time_step_s
-        grid = period * np.arange(int(round(times[-1] / period + 1e-9)) + 1)
+        period = self.period
+        grid = period * np.arange(self.first, int(round(times[-1] / period + 1e-9)) + 1)
         if len(grid) != len(times) or np.abs(times - grid).max() > 1e-6 * self.case.time_step_s:
             q, qt, loads = (_resample(times, a, grid) for a in (q, qt, loads))
             lifted = _resample(times, lifted, grid, nearest=True)
