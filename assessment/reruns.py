@@ -12,9 +12,10 @@ the full run recorded there (a model that can restart, ``vehicles.contract``).
 What makes a window's values those of the full run at u:
 
 * **Settling.** A run started from the state of the run at u_ref forgets it within the model's
-  settling time (``restart_settling_s`` near the reference's mean loads; five-mass: ten time constants of its
-  slowest mode linearised there, 25.6 s on the default coach, to within 2e-6 in dQ/Q0 for steps of -10 to
-  +10 %; 71 s on a vehicle with a slowly decaying mode, whose windows then cover too much of the run); the 2 Hz
+  settling time (``restart_settling_s`` near the reference's mean loads: ten time constants of the model's
+  slowest mode linearised there; five-mass 25.6 s on the default coach, to within 2e-6 in dQ/Q0 for steps of
+  -10 to +10 %, 71 s on a vehicle with a slowly decaying mode, whose windows then cover too much of the run;
+  the multibody car about 30 s, to within 2e-5 for steps of -10 to +3 %); the 2 Hz
   filter's own start and end transients take :data:`FILTER_TAIL_PERIODS` periods of its cut-off. Only
   the samples after both, and before the end transient, count. A window that starts at t = 0 starts from
   the equilibrium without wind, which every run shares: it is exact from its start. A model with no settling

@@ -61,11 +61,12 @@ class SearchSettings:
         "-", "transient and unsteady runs: start from a bracket around the static steady-wind critical speed "
         "(a cheap estimate) instead of initial_bracket_ms", True)
     windowed_reruns: bool = spec(
-        "-", "gust and stochastic runs of a model that can restart (five-mass): an evaluation within 10 % of the "
-        "wind speed of an earlier full run simulates only windows around the instants where that run came within "
-        "5 % of its maximum, each started from that run's state the model's settling time (five-mass: ten time "
-        "constants of its slowest mode near the mean wind, 25.6 s on the default coach) plus the filter's 4 s "
-        "earlier; a growth-ratio test sends doubtful cases to a full run (assessment.reruns); "
+        "-", "gust and stochastic runs of a model that can restart (five-mass, multibody): an evaluation within 10 % "
+        "of the wind speed of an earlier full run simulates only windows around the instants where that run came "
+        "within 5 % of its maximum, each started from that run's state the model's settling time (ten time "
+        "constants of its slowest mode near the mean wind: 25.6 s on the default coach, about 30 s on the "
+        "multibody car) plus the filter's 4 s earlier; a growth-ratio test sends doubtful cases to a full run "
+        "(assessment.reruns); "
         "false: every evaluation is a full run", True)
 
 

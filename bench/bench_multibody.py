@@ -40,6 +40,46 @@ def _loadavg():
         return None
 
 
+def five_mass_run(vehicle, scenario, speed_ms, wind_ms):
+    """The five-mass model's 110 s run of the same realisation and wind (its own 20 ms step), timed the same way."""
+    from vehicles.cases import FiveMassCase
+    settings = CaseSettings(train_speed_ms=speed_ms, a_q_ms2=0.0, wind_side=scenario.wind_side, solver=scenario.solver)
+    case = FiveMassCase(vehicle, settings)
+    try:
+        model = PointModel(case, vehicle, scenario, speed_ms, realisation=0)
+        (run,) = model.wind.runs(model.ctx, wind_ms)
+        w0, c0 = time.perf_counter(), time.process_time()
+        result = case.transient(run.history, run.end_time_s)
+        return {"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0,
+                "unloading": model.wind.unloading(model.ctx, [result]).tolist()}
+    finally:
+        case.close()
+
+
+EXUDYN_TIMERS = ("factorization", "newtonIncrement", "integrationFormula", "ODE2RHS", "AERHS", "totalJacobian",
+                 "massMatrix", "reactionForces", "python", "overhead")
+"""Exudyn's own CPU timers of a solve (``show.computationTime``), read from the solver after the run."""
+
+
+def with_timers(case):
+    """Let the case's solves run Exudyn's CPU timers (``show.computationTime``; its printout goes nowhere: the
+    case silences Exudyn's console while solving)."""
+    settings = case.dynamic_settings
+
+    def timed(*args, **kwargs):
+        s = settings(*args, **kwargs)
+        s.show.computationTime = True
+        return s
+    case.dynamic_settings = timed
+
+
+def exudyn_timer_shares(case):
+    """The shares of the last solve's CPU time by Exudyn's timers (python: the pre- and post-step functions)."""
+    timer = case.mbs.sys["dynamicSolver"].timer
+    total = timer.total or 1.0
+    return {name: round(getattr(timer, name) / total, 4) for name in EXUDYN_TIMERS if hasattr(timer, name)}
+
+
 def one_run(vehicle, scenario, speed_ms, wind_ms, options):
     """Build the case, synthesise the wind and loads (PointModel), time the 110 s transient run."""
     settings = CaseSettings(train_speed_ms=speed_ms, a_q_ms2=0.0, wind_side=scenario.wind_side, solver=scenario.solver)
@@ -54,6 +94,7 @@ def one_run(vehicle, scenario, speed_ms, wind_ms, options):
         contact = None if case.contact_kind != "wheel_rail" else case.handles.contact.contact
         calls0 = (contact.calls, contact.jacobian_calls) if contact else (0, 0)
         w0, c0 = time.perf_counter(), time.process_time()
+        with_timers(case)
         result = case.transient(run.history, run.end_time_s)
         wall, cpu = time.perf_counter() - w0, time.process_time() - c0
         it = case.mbs.sys["dynamicSolver"].it
@@ -63,6 +104,7 @@ def one_run(vehicle, scenario, speed_ms, wind_ms, options):
                "time_step_s": case.time_step_s, "end_time_s": run.end_time_s,
                "unloading": model.wind.unloading(model.ctx, [result]).tolist() if contact else None}
         out.update(case.last_timing)
+        out["exudyn_timer_shares"] = exudyn_timer_shares(case)
         if contact:
             out["contact_calls_per_step"] = (contact.calls - calls0[0]) / steps
             out["contact_jacobian_calls"] = contact.jacobian_calls - calls0[1]
@@ -154,18 +196,26 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--vehicle", default="ice3_intermediate.yaml")
     parser.add_argument("--speed-kmh", type=float, default=300.0)
-    parser.add_argument("--wind-ms", type=float, default=28.0, help="mean wind speed (near the critical one)")
+    parser.add_argument("--wind-ms", type=float, default=21.7,
+                        help="mean wind speed (near the critical one: 21.73 m/s for realisation 0 at 300 km/h)")
+    parser.add_argument("--newton-rtol", type=float, default=None,
+                        help="Newton relative tolerance (default: the model's, multibody 1e-3)")
+    parser.add_argument("--time-step", type=float, default=None, help="time step [s] (default: the vehicle file's)")
     args = parser.parse_args()
     vehicle = load_vehicle(data_file("vehicles", args.vehicle))
     base = load_record(Scenario, data_file("scenarios", "default.yaml"))
     scenario = dataclasses.replace(base, model="multibody", wind_model="stochastic",
-                                   solver=dataclasses.replace(base.solver, method="transient"))
+                                   solver=dataclasses.replace(base.solver, method="transient",
+                                                              newton_relative_tolerance=args.newton_rtol,
+                                                              time_step_s=args.time_step))
     results = {k: [] for k in VARIANTS}
+    five_mass = []
     load = []
     for _ in range(args.repeats):
         for name, options in VARIANTS.items():
             load.append(_loadavg())
             results[name].append(one_run(vehicle, scenario, args.speed_kmh / 3.6, args.wind_ms, options))
+        five_mass.append(five_mass_run(vehicle, scenario, args.speed_kmh / 3.6, args.wind_ms))
 
     def med(name, key):
         return round(statistics.median(r[key] for r in results[name]), 3)
@@ -188,6 +238,14 @@ def main():
         "repeats": args.repeats, "median": summary,
         "all_wall_s": {k: [round(r["wall_s"], 2) for r in v] for k, v in results.items()},
         "all_cpu_s": {k: [round(r["cpu_s"], 2) for r in v] for k, v in results.items()},
+        "five_mass": {"wall_s": round(statistics.median(r["wall_s"] for r in five_mass), 3),
+                      "cpu_s": round(statistics.median(r["cpu_s"] for r in five_mass), 3),
+                      "unloading": five_mass[0]["unloading"]},
+        "ratio_rigid_to_five_mass_cpu": round(summary["rigid"]["cpu_s"]
+                                              / statistics.median(r["cpu_s"] for r in five_mass), 2),
+        "ratio_irw_to_five_mass_cpu": round(summary["irw"]["cpu_s"]
+                                            / statistics.median(r["cpu_s"] for r in five_mass), 2),
+        "exudyn_timer_shares_rigid": results["rigid"][len(results["rigid"]) // 2]["exudyn_timer_shares"],
         "ratio_rigid_to_linear_springs_cpu":
             round(summary["rigid"]["cpu_s"] / summary["rigid_linear_springs"]["cpu_s"], 2),
         "cost_split_rigid_one_run": {k: (round(v, 3) if isinstance(v, float) else v) for k, v in split.items()},

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The full stochastic five-mass CWC through the command line: wall time, CPU, evaluations per search.
+"""The full stochastic CWC (five-mass by default) through the command line: wall time, CPU, evaluations per search.
 
 Runs ``run_cwc.py --wind stochastic --aq 0 --jobs 2 --quiet`` on the shipped default vehicle and scenario
 (15 train speeds x 20 realisations) in a temporary folder, then reads ``realisations.csv``: runs per
@@ -12,10 +12,16 @@ commit, for a ratio measured in one session); ``--speeds-kmh`` runs a subset.
 scenario with ``search.windowed_reruns: false``), and reports both timings, their ratio per pair and the
 largest difference of any realisation's critical wind speed between the two.
 
+``--compare-plain`` runs the configured search and the plain one (Brent's method on the bracket, full runs, no
+windows and no first guesses), both at a search tolerance of 1e-4 m/s, and prints the largest difference of any
+realisation's critical wind speed. ``--model``, ``--vehicle`` and ``--realisations`` pass on to run_cwc.py (e.g.
+``--model multibody``); ``searches_by_runs`` counts the searches by their full runs and reruns in windows.
+
 Prints JSON. Run: ``python bench/bench_stochastic_cwc.py [--repo PATH] [--speeds-kmh 120,260,400] [--jobs 2]
-[--compare-windows 3]``.
+[--compare-windows 3] [--compare-plain] [--model multibody] [--vehicle FILE] [--realisations N]``.
 """
 import argparse
+import collections
 import csv
 import json
 import os
@@ -33,11 +39,15 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 
+OPTIONS = []
+"""Further run_cwc.py options of every run (``--model``, ``--vehicle``, ``--realisations``)."""
+
+
 def run_once(repo: str, tmp: Path, jobs: int, speeds_kmh: str | None, scenario: Path | None = None) -> dict:
     """One CWC through run_cwc.py: timing, the realisations' rows and the curve."""
     out = tmp / f"run_{time.monotonic_ns()}"
     cmd = [sys.executable, str(Path(repo) / "run_cwc.py"), "--wind", "stochastic", "--aq", "0",
-           "--jobs", str(jobs), "--quiet", "--out", str(out)]
+           "--jobs", str(jobs), "--quiet", "--out", str(out)] + OPTIONS
     if speeds_kmh:
         cmd += ["--speeds-kmh", speeds_kmh]
     if scenario is not None:
@@ -76,23 +86,35 @@ def summary(run: dict) -> dict:
         "evaluations_per_search": {"mean": round(statistics.mean(evals), 3), "median": statistics.median(evals),
                                    "min": min(evals), "max": max(evals)},
         "windowed_evaluations_per_search": round(statistics.mean(windowed), 3),
+        "searches_by_runs": {f"{n} full + {w} in windows": c for (n, w), c in sorted(
+            collections.Counter((e - w, w) for e, w in zip(evals, windowed)).items())},
         "secant_roots_not_run": sum("secant root" in r.get("reason", "") for r in rows),
         "mean_critical_wind_speed_ms": {r["train_speed_kmh"]: float(r["critical_wind_speed_ms"])
                                         for r in run["curve"]},
     }
 
 
-def without_windows(tmp: Path) -> Path:
-    """The shipped default scenario with ``search.windowed_reruns: false`` (reference curves made absolute)."""
+def scenario_with(tmp: Path, name: str, **search) -> Path:
+    """The shipped default scenario with ``search`` settings changed (reference curves made absolute)."""
     sys.path.insert(0, str(ROOT))
     from assessment.resources import default_scenario_file
     source = default_scenario_file()
     data = yaml.safe_load(source.read_text())
-    data["search"]["windowed_reruns"] = False
+    data["search"].update(search)
     data["reference_curves"] = [str((source.parent / f).resolve()) for f in data.get("reference_curves", [])]
-    path = tmp / "no_windows.yaml"
+    path = tmp / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
+
+
+def without_windows(tmp: Path) -> Path:
+    """The shipped default scenario with ``search.windowed_reruns: false``."""
+    return scenario_with(tmp, "no_windows", windowed_reruns=False)
+
+
+PLAIN_TOLERANCE_MS = 1e-4
+"""``--compare-plain``: the search tolerance of both runs, so that their difference is that of the windows and the
+first guesses, not of where two searches stop within the tolerance (0.01 m/s by default)."""
 
 
 def largest_difference(a: dict, b: dict) -> float:
@@ -109,14 +131,32 @@ def main():
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--compare-windows", type=int, default=0, metavar="N",
                         help="N alternating pairs with and without reruns in windows")
+    parser.add_argument("--compare-plain", action="store_true",
+                        help="one run as configured and one plain search (Brent's method on the bracket, full runs "
+                             f"only), both at a search tolerance of {PLAIN_TOLERANCE_MS} m/s: the largest difference")
+    parser.add_argument("--model", default=None, help="vehicle model (run_cwc.py --model; default five_mass)")
+    parser.add_argument("--vehicle", default=None, help="vehicle file (run_cwc.py --vehicle)")
+    parser.add_argument("--realisations", type=int, default=None, help="realisations per point")
     args = parser.parse_args()
-    report = {"benchmark": "stochastic five-mass CWC through run_cwc.py", "repo": args.repo,
+    for option, value in (("--model", args.model), ("--vehicle", args.vehicle), ("--realisations", args.realisations)):
+        if value is not None:
+            OPTIONS.extend([option, str(value)])
+    report = {"benchmark": f"stochastic {args.model or 'five_mass'} CWC through run_cwc.py", "repo": args.repo,
+              "options": OPTIONS,
               "machine": {"cpus": os.cpu_count(), "platform": platform.platform(),
                           "python": platform.python_version()},
               "date": time.strftime("%Y-%m-%d")}
     with tempfile.TemporaryDirectory(prefix="bench_stochastic_") as name:
         tmp = Path(name)
-        if not args.compare_windows:
+        if args.compare_plain:
+            fast = scenario_with(tmp, "tight", wind_speed_tolerance_ms=PLAIN_TOLERANCE_MS)
+            plain = scenario_with(tmp, "plain", wind_speed_tolerance_ms=PLAIN_TOLERANCE_MS, windowed_reruns=False,
+                                  quasi_static_guess=False, cheaper_model_guess=False)
+            on = run_once(args.repo, tmp, args.jobs, args.speeds_kmh, fast)
+            off = run_once(args.repo, tmp, args.jobs, args.speeds_kmh, plain)
+            report.update({"search_tolerance_ms": PLAIN_TOLERANCE_MS, "configured": summary(on),
+                           "plain": summary(off), "largest_realisation_difference_ms": largest_difference(on, off)})
+        elif not args.compare_windows:
             report.update(summary(run_once(args.repo, tmp, args.jobs, args.speeds_kmh)))
         else:
             scenario = without_windows(tmp)

@@ -13,12 +13,16 @@ evaluated as often as the critical-wind search needs and then closed. Every regi
   history, returning a :class:`CaseResult`;
 * ``close()``: frees the model (Exudyn's ``SC.Reset()``).
 
-A model may also *restart* a run (``restarts`` true; the five-mass model): ``transient`` then records its
-complete state every ``state_period_s`` of a run (:attr:`CaseResult.states`) and can start a run at such a
-state (``start``), simulating only from its instant on. A run started from the state of a run under other
-loads forgets that state within ``restart_settling_s(front, rear)`` (the model's estimate near constant
-half-car loads): from there on it is the run under its own loads. The assessment uses this to rerun only
-the windows of a run where its maximum can lie (``assessment.reruns``).
+A model may also *restart* a run (``restarts`` true; the five-mass model and the multibody car):
+``transient`` then records its complete state every ``state_period_s`` of a run (:attr:`CaseResult.states`)
+and can start a run at such a state (``start``), simulating only from its instant on. A run started from the
+state of a run under other loads forgets that state within ``restart_settling_s(front, rear)`` (the model's
+estimate near constant half-car loads): from there on it is the run under its own loads. The assessment uses
+this to rerun only the windows of a run where its maximum can lie (``assessment.reruns``).
+
+A model may name a *cheaper model* of the same vehicle (``first_guess_model``, a registered model name; the
+multibody car names the five-mass model): the search of a transient point then starts at that model's critical
+wind speed of the same load histories (``search.cheaper_model_guess``).
 
 Wheel forces are always arrays whose last two axes are (running gear, side), running gears in the
 order of ``running_gear_positions_m`` and sides in the order :data:`SIDES` = (windward, lee); a value
