@@ -200,7 +200,8 @@ def filtered_maximum(time_s: ArrayLike, unloading: ArrayLike, settings: FilterSe
     settings : FilterSettings
         Filter definition. [-]
     start_time_s : float
-        Samples before this time are filtered but not searched (e.g. to skip the load ramp). [s]
+        Samples before this time are filtered but not searched (e.g. to skip the load ramp); in a run that ends
+        before it (an overturning in the ramp), all are. [s]
     """
     t = np.asarray(time_s, dtype=float)
     steps = np.diff(t)
@@ -208,6 +209,8 @@ def filtered_maximum(time_s: ArrayLike, unloading: ArrayLike, settings: FilterSe
         raise ValueError("filtered_maximum needs a uniform time grid")
     filtered = np.atleast_2d(lowpass(unloading, float(steps.mean()), settings))
     window = t >= start_time_s
+    if not window.any():     # a run that ended before the start (the car overturned in the ramp): all samples
+        window[:] = True
     gear, index = np.unravel_index(np.argmax(filtered[:, window]), filtered[:, window].shape)
     return FilteredMaximum(float(filtered[gear, window][index]), int(gear),
                            float(t[window][index]))

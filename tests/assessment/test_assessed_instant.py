@@ -74,3 +74,19 @@ def test_a_steady_run_stopped_at_lift_off_marks_its_maximum(scenario):
     u = np.minimum(t / 8.0, 1.0)
     instant = wind_model("steady").assessed_instant(s, [t], [filtered_unloading(result(t, u, 0.5 * u), s)])
     assert instant.value > 0.95 and instant.gear == 0
+
+
+@pytest.mark.parametrize("wind", ["chinese_hat", "stochastic"])
+def test_a_run_that_overturns_before_the_assessment_start_reads_as_overturned(scenario, wind):
+    """A gust or turbulent run whose car tips over in the load ramp ends before the assessment start (10 s): it
+    has no sample to search after it, and reads as dQ/Q0 = 1 on its lifted gear, not as an error (it was a
+    ValueError, an internal error of the point, before)."""
+    s = dataclasses.replace(scenario, wind_model=wind, solver=dataclasses.replace(scenario.solver, method="transient"))
+    t = np.arange(0.0, 6.0, 0.01)
+    lifted = np.minimum(t / 5.0, 1.0)                          # the front gear's windward wheels lift off at 5 s
+    run = dataclasses.replace(result(t, lifted, 0.5 * lifted), overturned=True)
+    model = wind_model(wind)
+    runs = [run] * (2 if wind == "chinese_hat" else 1)
+    values, place = model.unloading_and_place(context(s), runs)
+    assert values[0] == 1.0 and 0.5 <= values[1] <= 1.0
+    assert place[1] == 0
