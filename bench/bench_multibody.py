@@ -6,6 +6,7 @@ linear springs; the cost split of the rigid run. All variants in one process, re
 Prints JSON. Run: ``python bench/bench_multibody.py [--repeats 3] [--vehicle ice3_intermediate.yaml]``.
 """
 import argparse
+import math
 import dataclasses
 import json
 import os
@@ -56,6 +57,58 @@ def five_mass_run(vehicle, scenario, speed_ms, wind_ms):
         case.close()
 
 
+def floor_run(steps=11_000, step_s=0.01):
+    """A system of the car's size with nothing but Exudyn's own items (the scale the car's run can approach): a chain
+    of 11 rigid bodies (Rxyz nodes) on 21 linear 6D spring-dampers (11 to ground, 10 between neighbours), 21
+    coordinate constraints (the longitudinal and yaw coordinates of some bodies), gravity, a pre-step function that
+    sets a fluctuating load on the first body, generalized-alpha with modified Newton, no sensors [CPU s]."""
+    import exudyn as exu
+    from exudyn.utilities import RigidBodyInertia
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    bodies = [mbs.CreateRigidBody(inertia=RigidBodyInertia(mass=m, inertiaTensor=np.diag([m, m, m])),
+                                  referencePosition=[2.0 * i, 0.0, 1.0], nodeType=exu.NodeType.RotationRxyz,
+                                  gravity=[0.0, 0.0, -9.81])
+              for i, m in enumerate([40e3] + [3e3] * 2 + [1.5e3] * 8)]
+    ground = mbs.CreateGround(referencePosition=[0.0, 0.0, 0.0])
+    k = np.diag([1e6, 1e6, 2e6, 1e6, 1e6, 1e6])
+    d = np.diag([1e4, 1e4, 2e4, 1e4, 1e4, 1e4])
+    for i, b in enumerate(bodies):
+        mbs.CreateRigidBodySpringDamper(bodyNumbers=[ground, b], localPosition0=[2.0 * i, 0.0, 1.0],
+                                        stiffness=k, damping=d, show=False)
+    for a, b in zip(bodies, bodies[1:]):
+        mbs.CreateRigidBodySpringDamper(bodyNumbers=[a, b], localPosition0=[1.0, 0.0, 0.0],
+                                        localPosition1=[-1.0, 0.0, 0.0], stiffness=k, damping=d, show=False)
+    count = 0
+    for b in bodies:
+        for c in (0, 5):
+            if count < 21:
+                mbs.CreateCoordinateConstraint(itemNumbers=[None, b], coordinates=[None, c])
+                count += 1
+    marker = mbs.AddMarker(exu.itemInterface.MarkerBodyRigid(bodyNumber=bodies[0], localPosition=[0.0, 0.0, 0.0]))
+    load = mbs.AddLoad(exu.itemInterface.LoadForceVector(markerNumber=marker, loadVector=[0.0, 0.0, 0.0]))
+
+    def pre_step(mbs_, t):
+        mbs_.SetLoadParameter(load, "loadVector", [0.0, 5e4 * (1.0 + 0.3 * math.sin(3.0 * t)), 0.0])
+        return True
+    mbs.SetPreStepUserFunction(pre_step)
+    mbs.Assemble()
+    s = exu.SimulationSettings()
+    s.timeIntegration.endTime = steps * step_s
+    s.timeIntegration.numberOfSteps = steps
+    s.timeIntegration.newton.useModifiedNewton = True
+    s.timeIntegration.generalizedAlpha.spectralRadius = 0.8
+    s.timeIntegration.verboseMode = 0
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = 1e9
+    c0 = time.process_time()
+    mbs.SolveDynamic(s)
+    cpu = time.process_time() - c0
+    n = mbs.systemData.GetODE2Coordinates().size + mbs.systemData.GetAECoordinates().size
+    sc.Reset()
+    return {"cpu_s": cpu, "unknowns": int(n)}
+
+
 EXUDYN_TIMERS = ("factorization", "newtonIncrement", "integrationFormula", "ODE2RHS", "AERHS", "totalJacobian",
                  "massMatrix", "reactionForces", "python", "overhead")
 """Exudyn's own CPU timers of a solve (``show.computationTime``), read from the solver after the run."""
@@ -94,7 +147,6 @@ def one_run(vehicle, scenario, speed_ms, wind_ms, options):
         contact = None if case.contact_kind != "wheel_rail" else case.handles.contact.contact
         calls0 = (contact.calls, contact.jacobian_calls) if contact else (0, 0)
         w0, c0 = time.perf_counter(), time.process_time()
-        with_timers(case)
         result = case.transient(run.history, run.end_time_s)
         wall, cpu = time.perf_counter() - w0, time.process_time() - c0
         it = case.mbs.sys["dynamicSolver"].it
@@ -104,11 +156,14 @@ def one_run(vehicle, scenario, speed_ms, wind_ms, options):
                "time_step_s": case.time_step_s, "end_time_s": run.end_time_s,
                "unloading": model.wind.unloading(model.ctx, [result]).tolist() if contact else None}
         out.update(case.last_timing)
-        out["exudyn_timer_shares"] = exudyn_timer_shares(case)
         if contact:
             out["contact_calls_per_step"] = (contact.calls - calls0[0]) / steps
             out["contact_jacobian_calls"] = contact.jacobian_calls - calls0[1]
             out["split"] = cost_split(case, run, contact, out)
+            # the shares from a repeat with Exudyn's timers on (they cost about 15 %: kept out of the timing)
+            with_timers(case)
+            case.transient(run.history, run.end_time_s)
+            out["exudyn_timer_shares"] = exudyn_timer_shares(case)
         return out
     finally:
         case.close()
@@ -210,12 +265,14 @@ def main():
                                                               time_step_s=args.time_step))
     results = {k: [] for k in VARIANTS}
     five_mass = []
+    floor = []
     load = []
     for _ in range(args.repeats):
         for name, options in VARIANTS.items():
             load.append(_loadavg())
             results[name].append(one_run(vehicle, scenario, args.speed_kmh / 3.6, args.wind_ms, options))
         five_mass.append(five_mass_run(vehicle, scenario, args.speed_kmh / 3.6, args.wind_ms))
+        floor.append(floor_run())
 
     def med(name, key):
         return round(statistics.median(r[key] for r in results[name]), 3)
@@ -245,6 +302,9 @@ def main():
                                               / statistics.median(r["cpu_s"] for r in five_mass), 2),
         "ratio_irw_to_five_mass_cpu": round(summary["irw"]["cpu_s"]
                                             / statistics.median(r["cpu_s"] for r in five_mass), 2),
+        "floor_system": {"cpu_s": round(statistics.median(r["cpu_s"] for r in floor), 3),
+                         "unknowns": floor[0]["unknowns"], "note": floor_run.__doc__.split(" [CPU s]")[0]},
+        "ratio_rigid_to_floor_cpu": round(summary["rigid"]["cpu_s"] / statistics.median(r["cpu_s"] for r in floor), 2),
         "exudyn_timer_shares_rigid": results["rigid"][len(results["rigid"]) // 2]["exudyn_timer_shares"],
         "ratio_rigid_to_linear_springs_cpu":
             round(summary["rigid"]["cpu_s"] / summary["rigid_linear_springs"]["cpu_s"], 2),
