@@ -448,7 +448,6 @@ def evaluate_point(vehicle_data: VehicleData, scenario: Scenario, train_speed_km
     bad point never stops a curve. With ``time_history_file`` the case at the critical wind speed is run
     once more and its time histories are written there as CSV (transient paths only).
     """
-    search = scenario.search
     point = dict(train_speed_kmh=float(train_speed_kmh), a_q_ms2=float(a_q_ms2),
                  wind_angle_deg=float(scenario.wind_angle_deg), realisation=int(realisation))
     per_gear = {}
