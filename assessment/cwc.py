@@ -14,7 +14,7 @@ from assessment.wind_models import wind_model
 CSV_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "critical_wind_speed_ms", "max_unloading",
                "status", "critical_running_gear", "evaluations", "windowed_evaluations", "retried_evaluations",
                "ci_low_ms", "ci_high_ms", "realisations",
-               "wind_speed_definition", "reference_wind_speed_ms", "margin_ms", "verdict", "reason")
+               "wind_speed_definition", "reference_wind_speed_ms", "margin_ms", "verdict", "verdict_reason", "reason")
 REALISATION_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "realisation", "critical_wind_speed_ms",
                        "max_unloading", "status", "critical_running_gear", "evaluations", "windowed_evaluations",
                        "retried_evaluations", "reason")
@@ -25,6 +25,11 @@ def wind_speed_definition(scenario) -> str:
     return wind_model(scenario.wind_model).wind_speed_definition(scenario)
 
 
+def wind_speed_key(scenario) -> str:
+    """Which wind speed ``critical_wind_speed_ms`` is (``assessment.reference.WIND_SPEED_DEFINITIONS``)."""
+    return wind_model(scenario.wind_model).wind_speed_key(scenario)
+
+
 @dataclass(frozen=True)
 class CWCResult:
     """Points of a CWC with the reference curves they are compared against."""
@@ -33,6 +38,9 @@ class CWCResult:
     references: tuple = ()
     wind_speed_definition: str = "steady wind speed"
     realisation_points: tuple = ()
+    wind_speed_key: str = "steady"
+    """Which wind speed the points are (``assessment.reference.WIND_SPEED_DEFINITIONS``): a point is judged only
+    against a reference curve of the same definition."""
     sweep: object = None   # assessment.sweep.SweepResult of the run that computed it
     jobs: int = 1
     executor: str = "local processes"
@@ -43,8 +51,9 @@ class CWCResult:
         for p in self.points:
             curve = reference_for(self.references, p.a_q_ms2, p.wind_angle_deg)
             u_cr = p.critical_wind_speed_ms if p.status == "ok" else math.nan   # no verdict without a valid u_cr
-            ref, margin, verdict = compare_point(curve, p.train_speed_kmh, u_cr)
+            ref, margin, verdict, why = compare_point(curve, p.train_speed_kmh, u_cr, self.wind_speed_key)
             out.append({**p.as_dict(), "reference_wind_speed_ms": ref, "margin_ms": margin, "verdict": verdict,
+                        "verdict_reason": why,
                         "wind_speed_definition": self.wind_speed_definition,
                         "realisations": p.realisations or ""})
         return out
@@ -228,5 +237,6 @@ def characteristic_wind_curve(inputs, *, store=None, resume: bool = False, jobs:
         raise PointsInternalError(internal)
     curve, single = assemble_curve(points, sweep.records, scenario)
     where = "local processes" if executor is None else executor.describe(len(points))
-    return CWCResult(curve, tuple(inputs.references), wind_speed_definition(scenario), single, sweep=sweep,
+    return CWCResult(curve, tuple(inputs.references), wind_speed_definition(scenario), single,
+                     wind_speed_key=wind_speed_key(scenario), sweep=sweep,
                      jobs=jobs, executor=where)

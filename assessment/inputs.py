@@ -8,13 +8,14 @@ the coefficient table covers the yaw angles the scenario produces.
 """
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from assessment.reference import ReferenceCurve
+from assessment.reference import WIND_SPEED_DEFINITIONS, ReferenceCurve
 from assessment.resources import default_scenario_file, default_vehicle_file
 from assessment.scenario import Scenario
 from assessment.wind_models import WIND_MODELS, wind_model
@@ -23,6 +24,8 @@ from vehicles.registry import MODELS, missing_blocks, model as model_entry
 from wind.records import InputError, as_dict, from_mapping, load_record
 from wind.relative import relative_wind
 from wind.units import deg_to_rad, kmh_to_ms
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -149,7 +152,7 @@ def load_inputs(vehicle_file: str | Path | None = None, scenario_file: str | Pat
         files = [Path(f) for f in reference_files]
     references = tuple(load_record(ReferenceCurve, f) for f in files)
     check_distinct_points(scenario, scenario_file, overrides)
-    check_references(references, files)
+    check_references(references, files, scenario)
     check_model_blocks(vehicle, scenario)
     check_yaw_coverage(vehicle, scenario)
     check_step_count(scenario, scenario_file, overrides, vehicle)
@@ -208,8 +211,21 @@ def check_step_count(scenario: Scenario, scenario_file: str | Path = "", overrid
                          f"{duration / MAX_TRANSIENT_STEPS:.3g} s", file, key)
 
 
-def check_references(references: Sequence[ReferenceCurve], files: Sequence[str | Path]) -> None:
-    """At most one reference curve per (a_q, wind angle): with two, the first would be used silently."""
+def check_references(references: Sequence[ReferenceCurve], files: Sequence[str | Path],
+                     scenario: Scenario | None = None) -> None:
+    """At most one reference curve per (a_q, wind angle): with two, the first would be used silently. A curve that
+    does not say which wind speed it holds, or holds another than the scenario's wind model computes, gets a
+    warning: nothing is judged against it (``assessment.reference``)."""
+    key = wind_model(scenario.wind_model).wind_speed_key(scenario) if scenario is not None else None
+    for curve, file in zip(references, files):
+        if not curve.wind_speed_definition:
+            log.warning("%s: the reference curve does not say which wind speed it holds; add the key "
+                        "wind_speed_definition (one of %s): until then every verdict against it is 'not comparable'",
+                        file, ", ".join(WIND_SPEED_DEFINITIONS))
+        elif key is not None and curve.wind_speed_definition != key:
+            log.warning("%s: the reference curve holds %ss (wind_speed_definition: %s), this run computes %ss (%s): "
+                        "its verdicts are 'not comparable'", file, WIND_SPEED_DEFINITIONS[curve.wind_speed_definition],
+                        curve.wind_speed_definition, WIND_SPEED_DEFINITIONS[key], key)
     for j, curve in enumerate(references):
         for i in range(j):
             other = references[i]

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from assessment.filtering import filtered_maximum, lowpass
+from assessment.reference import WIND_SPEED_DEFINITIONS
 from assessment.statistics import realisation_generator
 from assessment.unloading import gear_unloading
 from wind.gust import reported_from_mean_ms, running_gear_wind_speeds_ms
@@ -167,9 +168,14 @@ class WindModel:
     """The result is the maximum of the filtered unloading over time (so an evaluation near an earlier one can be
     rerun in windows around that one's largest values, ``assessment.reruns``)."""
 
-    def wind_speed_definition(self, scenario: Scenario) -> str:
-        """What ``critical_wind_speed_ms`` refers to."""
+    def wind_speed_key(self, scenario: Scenario) -> str:
+        """Which wind speed ``critical_wind_speed_ms`` is: a key of ``assessment.reference.WIND_SPEED_DEFINITIONS``
+        (the reference curves declare theirs, and only like is compared with like)."""
         raise NotImplementedError
+
+    def wind_speed_definition(self, scenario: Scenario) -> str:
+        """What ``critical_wind_speed_ms`` refers to, in words (cwc.csv, the figures, the report)."""
+        return WIND_SPEED_DEFINITIONS[self.wind_speed_key(scenario)]
 
     def realisations(self, scenario: Scenario) -> tuple:
         """Realisation indices of a point (-1: a deterministic model)."""
@@ -249,8 +255,8 @@ class Steady(WindModel):
     uses_unsteady_constants = False
     bracket_factors = (0.995, 1.005)   # the transient steady path lands on the static result
 
-    def wind_speed_definition(self, scenario: Scenario) -> str:
-        return "steady wind speed"
+    def wind_speed_key(self, scenario: Scenario) -> str:
+        return "steady"
 
     def runs(self, ctx: PointContext, wind_speed_ms: float) -> list[Run]:
         solver = ctx.scenario.solver
@@ -301,8 +307,8 @@ class ChineseHat(WindModel):
     name = "chinese_hat"
     label = "Chinese-hat gust"
 
-    def wind_speed_definition(self, scenario: Scenario) -> str:
-        return f"gust {scenario.gust.reported_speed} wind speed"
+    def wind_speed_key(self, scenario: Scenario) -> str:
+        return f"gust_{scenario.gust.reported_speed}"
 
     def required_yaw_deg(self, scenario: Scenario, largest_steady_yaw_deg: float) -> float:
         # gust peaks exceed the searched (mean) wind speed: require the supremum of the yaw angle
@@ -344,8 +350,8 @@ class Stochastic(WindModel):
     # linearised loads (docs/wind.md); a bracket that misses is widened by the search
     bracket_factors = (0.6, 0.85)
 
-    def wind_speed_definition(self, scenario: Scenario) -> str:
-        return "mean wind speed (mean over realisations)"
+    def wind_speed_key(self, scenario: Scenario) -> str:
+        return "stochastic_mean"
 
     def realisations(self, scenario: Scenario) -> tuple:
         return tuple(range(scenario.unsteady.realisations))

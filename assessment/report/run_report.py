@@ -237,6 +237,10 @@ class RunReport:
             headline = "<strong>NO VERDICT</strong>: the run is incomplete."
         elif vd.state == "none":
             headline = "<strong>NOT COMPARED</strong>: no point of the CWC has a reference curve to be compared with."
+        elif vd.state == "not_comparable":
+            reasons = sorted({c.not_comparable_reason for c in vd.curves if c.not_comparable})
+            headline = ("<strong>NOT COMPARABLE</strong>: no point of the CWC could be judged against its reference "
+                        f"curve: {esc('; '.join(reasons))}.")
         else:
             n_fail = sum(len(c.failed) for c in vd.curves)
             n_cmp = len(vd.compared)
@@ -262,21 +266,27 @@ class RunReport:
             w = c.worst
             lower = c.worst_lower_bound
             tag = badge("illustrative", "warn") if c.curve.illustrative else badge("not marked illustrative", "info")
-            state = badge("fail", "fail") if c.failed else badge("pass", "pass") if c.compared else badge("–", "info")
+            state = (badge("fail", "fail") if c.failed else badge("pass", "pass") if c.compared
+                     else badge("not comparable", "warn") if c.not_comparable else badge("–", "info"))
             row = [f"{esc(c.curve.name)} {tag}", esc(format_value(c.curve.a_q_ms2)),
                    esc(format_value(c.curve.wind_angle_deg)), str(len(c.compared)), str(len(c.passed)),
                    str(len(c.failed)), "–" if w is None else _margin_at(w.margin_ms, w)]
             if self.stochastic:
                 row.append("–" if lower is None else _margin_at(lower[1], lower[0]))
-            rows.append(row + [str(len(c.outside)), str(len(c.without_result)), state])
+            rows.append(row + [str(len(c.not_comparable)), str(len(c.outside)), str(len(c.without_result)), state])
         if rows:
             headers = ["reference curve", "a_q [m/s²]", "wind angle [deg]", "compared", "on or above", "below",
                        "minimum margin [m/s]"]
             if self.stochastic:
                 headers.append("minimum margin of the confidence interval's lower bound [m/s]")
-            body.append(table(headers + ["outside its speed range", "without result", "verdict"], rows, cls="num",
+            body.append(table(headers + ["not comparable", "outside its speed range", "without result", "verdict"],
+                              rows, cls="num",
                               caption="The CWC against each reference curve (margin = u_cr − u_ref, from cwc.csv"
                                       + ("; u_cr is the mean over the realisations)" if self.stochastic else ")")))
+        for c in vd.curves:
+            if c.not_comparable:
+                body.append(f"<p><strong>Not comparable</strong> with “{esc(c.curve.name)}”: "
+                            f"{_count(len(c.not_comparable), 'point')}; {esc(c.not_comparable_reason)}.</p>")
         if vd.not_compared:
             pairs = sorted({(p.a_q_ms2, p.wind_angle_deg) for p in vd.not_compared})
             body.append("<p>Not compared (no reference curve for a_q and wind angle, or outside its speed range): "

@@ -9,6 +9,8 @@ row, ``assessment.reference.compare_point``); here it is summarised per referenc
   established everywhere;
 * ``pass``: every point has a result and every compared point lies on or above its reference curve
   (points no curve applies to are listed as not compared);
+* ``not_comparable``: no point lies below, and the points a curve applies to could not be judged against it:
+  the curve holds another wind speed than the CWC, or does not say which (``assessment.reference``);
 * ``none``: no point could be compared (no reference curve for its a_q and wind angle, or outside the
   curve's speed range);
 * ``incomplete``: the run did not finish; there is no verdict.
@@ -18,10 +20,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from assessment.reference import VERDICT_FAIL, VERDICT_PASS, reference_for
+from assessment.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, reference_for
 from assessment.report.run_folder import ResultPoint
 
-STATES = ("pass", "fail", "open", "none", "incomplete")
+STATES = ("pass", "fail", "open", "not_comparable", "none", "incomplete")
 
 
 @dataclass(frozen=True)
@@ -39,6 +41,9 @@ class CurveVerdict:
         Points with a result outside the curve's speed range (not compared).
     without_result : tuple of ResultPoint
         Points of the curve's a_q and wind angle without a valid critical wind speed.
+    not_comparable : tuple of ResultPoint
+        Points with a result that could not be judged against the curve (another wind speed definition, or none
+        declared); their reason is in cwc.csv's ``verdict_reason``.
     """
 
     curve: object
@@ -48,6 +53,12 @@ class CurveVerdict:
     failed: tuple
     outside: tuple
     without_result: tuple
+    not_comparable: tuple = ()
+
+    @property
+    def not_comparable_reason(self) -> str:
+        """Why the curve's points were not judged (the first point's reason), or empty."""
+        return self.not_comparable[0].row.get("verdict_reason", "") if self.not_comparable else ""
 
     @property
     def worst(self) -> ResultPoint | None:
@@ -75,7 +86,8 @@ class Verdict:
     without_result : tuple of ResultPoint
         Every point without a valid critical wind speed (status other than ``ok``).
     not_compared : tuple of ResultPoint
-        Points with a result that no reference curve applies to.
+        Points with a result that no reference curve applies to (or outside its speed range); the points a curve
+        applies to but that could not be judged against it are the curves' ``not_comparable``.
     """
 
     state: str
@@ -121,13 +133,15 @@ def run_verdict(points, references, complete: bool = True) -> Verdict:
         own = [p for p in points if reference_for([curve], p.a_q_ms2, p.wind_angle_deg) is curve]
         covered.update(id(p) for p in own)
         compared = tuple(p for p in own if p.verdict in (VERDICT_PASS, VERDICT_FAIL) and math.isfinite(p.margin_ms))
+        unlike = tuple(p for p in own if p.status == "ok" and p.verdict == VERDICT_NOT_COMPARABLE)
         curves.append(CurveVerdict(
             curve, i, compared, tuple(p for p in compared if p.verdict == VERDICT_PASS),
             tuple(p for p in compared if p.verdict == VERDICT_FAIL),
-            tuple(p for p in own if p.status == "ok" and p not in compared),
-            tuple(p for p in own if p.status != "ok")))
+            tuple(p for p in own if p.status == "ok" and p not in compared and p not in unlike),
+            tuple(p for p in own if p.status != "ok"), unlike))
     not_compared = tuple(p for p in points if p.status == "ok" and
-                         (id(p) not in covered or not any(p in c.compared for c in curves)))
+                         (id(p) not in covered or not any(p in c.compared for c in curves))
+                         and not any(p in c.not_comparable for c in curves))
     if not complete:
         state = "incomplete"
     elif any(c.failed for c in curves):
@@ -136,6 +150,8 @@ def run_verdict(points, references, complete: bool = True) -> Verdict:
         state = "open"
     elif any(c.compared for c in curves):
         state = "pass"
+    elif any(c.not_comparable for c in curves):
+        state = "not_comparable"
     else:
         state = "none"
     return Verdict(state, tuple(curves), without, not_compared)

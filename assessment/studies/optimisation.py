@@ -116,20 +116,27 @@ class _Budget(Exception):
 
 
 def reference_points(inputs) -> list[tuple[float, float, float]]:
-    """(train speed, a_q, u_ref) of every scenario point with a reference."""
-    from assessment.reference import compare_point, reference_for
+    """(train speed, a_q, u_ref) of every scenario point with a reference of the scenario's wind speed definition
+    (``assessment.reference``: like with like)."""
+    from assessment.reference import comparability, compare_point, reference_for
+    from assessment.wind_models import wind_model
     s = inputs.scenario
-    out = []
+    key = wind_model(s.wind_model).wind_speed_key(s)
+    out, unlike = [], []
     for a in s.a_q_ms2:
         curve = reference_for(inputs.references, a, s.wind_angle_deg)
+        if curve is not None and comparability(curve, key):
+            unlike.append(comparability(curve, key))
+            continue
         for v in s.train_speeds_kmh:
-            ref, _, _ = compare_point(curve, v, 0.0)
+            ref = compare_point(curve, v, 0.0, key)[0]
             if math.isfinite(ref):
                 out.append((float(v), float(a), ref))
     if not out:
-        raise InputError("no point of the scenario has a reference curve (a curve of its a_q and wind angle that "
-                         "covers its train speed): nothing to optimise", inputs.scenario_file or "scenario",
-                         "reference_curves")
+        why = f" ({'; '.join(unlike)})" if unlike else ""
+        raise InputError("no point of the scenario has a reference curve of its wind speed definition (a curve of "
+                         f"its a_q and wind angle that covers its train speed){why}: nothing to optimise",
+                         inputs.scenario_file or "scenario", "reference_curves")
     return out
 
 

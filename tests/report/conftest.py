@@ -1,8 +1,11 @@
 """Small real runs for the report tests, made once per test session through the command line.
 
 * ``steady_run``: 160 and 320 km/h, a_q 0 and 1, the shipped (illustrative) reference curve, ``--report``;
-* ``gust_run``: one Chinese-hat point at 300 km/h with time histories (a 20 s gust run);
-* ``stochastic_run``: one point at 300 km/h, 2 realisations on a coarse turbulence grid, time histories;
+* ``gust_run``: one Chinese-hat point at 300 km/h with time histories (a 20 s gust run), against a copy of the
+  illustrative curve declared for gust peak wind speeds;
+* ``stochastic_run``: one point at 300 km/h, 2 realisations on a coarse turbulence grid, time histories, against
+  a copy declared for the stochastic mean wind speed;
+* ``unlike_run``: the stochastic point against the shipped curve, which holds steady wind speeds (not comparable);
 * ``failed_run``: a search range too small for 200 km/h (that point fails, exit 3) against a reference
   curve that is not marked illustrative, with the standard edition and the curve's source declared.
 """
@@ -35,14 +38,20 @@ def steady_run(runs_root):
 
 @pytest.fixture(scope="session")
 def gust_run(runs_root):
-    return _run(runs_root / "gust", "--scenario", str(DATA / "short_gust.yaml"), "--reference", str(ILLUSTRATIVE),
-                "--time-histories", "--jobs", "1")
+    return _run(runs_root / "gust", "--scenario", str(DATA / "short_gust.yaml"), "--reference",
+                str(DATA / "gust_peak_reference.yaml"), "--time-histories", "--jobs", "1")
 
 
 @pytest.fixture(scope="session")
 def stochastic_run(runs_root):
     return _run(runs_root / "stochastic", "--scenario", str(DATA / "short_stochastic.yaml"), "--reference",
-                str(ILLUSTRATIVE), "--time-histories", "--jobs", "1")
+                str(DATA / "stochastic_mean_reference.yaml"), "--time-histories", "--jobs", "1")
+
+
+@pytest.fixture(scope="session")
+def unlike_run(runs_root):
+    return _run(runs_root / "unlike", "--scenario", str(DATA / "short_stochastic.yaml"), "--reference",
+                str(ILLUSTRATIVE), "--jobs", "1")
 
 
 @pytest.fixture(scope="session")
