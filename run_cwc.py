@@ -484,7 +484,8 @@ def run_cwc(args, state=None):
             point_timeout_s=args.point_timeout, progress=Progress(quiet=args.quiet),
             time_history_dir=args.out / "time_histories" if args.time_histories else None, executor=executor)
         checkpoints.reach("outputs")
-        written = write_outputs(args.out, result, inputs, time.perf_counter() - t0, plot=not args.no_plot,
+        wall_s = time.perf_counter() - t0      # one wall time: run.json, stdout and the report show this one
+        written = write_outputs(args.out, result, inputs, wall_s, plot=not args.no_plot,
                                 point_timeout_s=args.point_timeout)
         checkpoints.reach("done")
     finally:
@@ -494,7 +495,7 @@ def run_cwc(args, state=None):
         else:
             os.environ[QUIET_ENV] = quiet_before
     if not args.quiet:
-        print(summary(result, args.out, time.perf_counter() - t0, written))
+        print(summary(result, args.out, wall_s, written))
     if args.report:
         from assessment.report import write_report
         written = write_report(args.out)

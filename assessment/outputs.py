@@ -330,8 +330,52 @@ def _run_figures(out: Path, scenario) -> list:
     return written
 
 
+def verdict_lines(result: CWCResult) -> list[str]:
+    """What the run found, one line per reference curve: PASS (every point has a result and lies on or above the
+    curve), FAIL (a point below it), NOT ESTABLISHED (none below, some without a result), NOT COMPARABLE (the curve
+    holds another wind speed, with the reason) or NOT COMPARED (no point in its speed range), with the minimum
+    margin and where; a warning for an illustrative curve; and the a_q values no curve applies to (the report's
+    verdict, ``assessment.report.verdict``, reads the same cwc.csv columns)."""
+    from assessment.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, reference_for
+    rows = result.rows()
+    lines = []
+    for curve in result.references:
+        own = [r for r in rows if reference_for([curve], r["a_q_ms2"], r["wind_angle_deg"]) is curve]
+        compared = [r for r in own if r["verdict"] in (VERDICT_PASS, VERDICT_FAIL)]
+        unlike = [r for r in own if r["verdict"] == VERDICT_NOT_COMPARABLE]
+        without = [r for r in own if r["status"] != "ok"]
+        head = f"verdict against {curve.name!r} (a_q {curve.a_q_ms2:g} m/s^2, {curve.wind_angle_deg:g} deg): "
+        if any(r["verdict"] == VERDICT_FAIL for r in compared):
+            state = "FAIL"
+        elif compared and without:
+            state = "NOT ESTABLISHED"
+        elif compared:
+            state = "PASS"
+        elif unlike:
+            lines.append(head + f"NOT COMPARABLE: {unlike[0]['verdict_reason']}")
+            continue
+        else:
+            lines.append(head + "NOT COMPARED (no point with a result in its speed range)")
+            continue
+        worst = min(compared, key=lambda r: r["margin_ms"])
+        text = (f"{state}: {len(compared)} point{'s' if len(compared) != 1 else ''} compared, minimum margin "
+                f"{worst['margin_ms']:.2f} m/s at {worst['train_speed_kmh']:g} km/h")
+        if without:
+            text += f"; {len(without)} without a result"
+        if curve.illustrative:
+            text += " - WARNING: an illustrative curve, not an official reference: no normative meaning"
+        lines.append(head + text)
+    unreferenced = sorted({r["a_q_ms2"] for r in rows if reference_for(result.references, r["a_q_ms2"],
+                                                                       r["wind_angle_deg"]) is None})
+    if unreferenced:
+        lines.append("no reference curve for a_q = " + ", ".join(f"{a:g}" for a in unreferenced)
+                     + " m/s^2: those points are not judged")
+    return lines
+
+
 def summary(result: CWCResult, out: str | Path, wall_s: float, written: Sequence[str] = ()) -> str:
-    """The table printed at the end of a run, with the files ``write_outputs`` wrote (``written``)."""
+    """The table printed at the end of a run, with the files ``write_outputs`` wrote (``written``), what the run
+    found (:func:`verdict_lines`) and its wall time (the one run.json records)."""
     lines = [f"{'v [km/h]':>9} {'a_q':>5} {'u_cr [m/s]':>11} {'dQ/Q0':>7} {'margin':>7}  status"]
     for row in result.rows():
         margin = row["margin_ms"]
@@ -339,7 +383,8 @@ def summary(result: CWCResult, out: str | Path, wall_s: float, written: Sequence
                      f"{row['critical_wind_speed_ms']:11.3f} {row['max_unloading']:7.4f} "
                      f"{'' if math.isnan(margin) else format(margin, '7.2f'):>7}  {row['status']} {row['verdict']}")
     files = [f for f in written if "/" not in f] or ["cwc.csv", "inputs.yaml", RUN_FILE]
-    lines.append(f"wrote {out}/{', '.join(files)} in {wall_s:.2f} s")
+    lines += verdict_lines(result)
+    lines.append(f"wrote {out}/{', '.join(files)}; wall time {round(wall_s, 3):.2f} s")   # run.json's, rounded alike
     return "\n".join(lines)
 
 

@@ -160,3 +160,23 @@ def test_copy_inputs_copies_the_shipped_inputs_and_keeps_edited_copies(tmp_path,
                          "--speeds-kmh", "200", "--aq", "0", "--no-plot", "--quiet", "--out", str(res)]) == 0
     run = json.loads((res / "run.json").read_text())
     assert run["input_files_sha256"]["vehicle"]["file"] == str(vehicle)
+
+
+def test_the_end_of_a_run_says_what_it_found_and_one_wall_time(tmp_path, capsys):
+    """One verdict line per reference curve (state, minimum margin and where), the illustrative curve's warning,
+    the a_q values no curve applies to; the wall time printed is run.json's."""
+    out = tmp_path / "res"
+    assert run_cwc.main(["--speeds-kmh", "160,320", "--aq", "0,1", "--no-plot", "--out", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    rows = list(csv.DictReader((out / "cwc.csv").open()))
+    judged = [r for r in rows if r["margin_ms"]]
+    worst = min(judged, key=lambda r: float(r["margin_ms"]))
+    state = "FAIL" if float(worst["margin_ms"]) < 0 else "PASS"
+    (verdict,) = [line for line in lines if line.startswith("verdict against")]
+    assert f"): {state}: {len(judged)} points compared, minimum margin {float(worst['margin_ms']):.2f} m/s at " \
+           f"{float(worst['train_speed_kmh']):g} km/h" in verdict
+    assert "WARNING: an illustrative curve" in verdict
+    assert "no reference curve for a_q = 1 m/s^2: those points are not judged" in lines
+    run = json.loads((out / "run.json").read_text())
+    (wrote,) = [line for line in lines if line.startswith("wrote")]
+    assert wrote.endswith(f"wall time {run['wall_time_s']:.2f} s")
