@@ -13,8 +13,9 @@ from assessment.wind_models import wind_model
 
 CSV_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "critical_wind_speed_ms", "max_unloading",
                "status", "critical_running_gear", "evaluations", "windowed_evaluations", "retried_evaluations",
-               "ci_low_ms", "ci_high_ms", "realisations",
-               "wind_speed_definition", "reference_wind_speed_ms", "margin_ms", "verdict", "verdict_reason", "reason")
+               "ci_low_ms", "ci_high_ms", "ci_level", "realisations", "search_tolerance_ms",
+               "wind_speed_definition", "reference_wind_speed_ms", "margin_ms", "decision_rule", "verdict",
+               "straddles_reference", "verdict_reason", "reason")
 REALISATION_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "realisation", "critical_wind_speed_ms",
                        "max_unloading", "status", "critical_running_gear", "evaluations", "windowed_evaluations",
                        "retried_evaluations", "reason")
@@ -41,6 +42,13 @@ class CWCResult:
     wind_speed_key: str = "steady"
     """Which wind speed the points are (``assessment.reference.WIND_SPEED_DEFINITIONS``): a point is judged only
     against a reference curve of the same definition."""
+    decision_rule: str = "simple_acceptance"
+    """How a point's uncertainty enters its verdict (``assessment.reference.DECISION_RULES``)."""
+    confidence: float = math.nan
+    """The confidence level of the stochastic points' intervals (``unsteady.confidence``)."""
+    search_tolerance_ms: float = math.nan
+    """The search's wind-speed tolerance: the numerical uncertainty of every point, the only one of a steady or gust
+    point (``search.wind_speed_tolerance_ms``) [m/s]."""
     sweep: object = None   # assessment.sweep.SweepResult of the run that computed it
     jobs: int = 1
     executor: str = "local processes"
@@ -51,9 +59,15 @@ class CWCResult:
         for p in self.points:
             curve = reference_for(self.references, p.a_q_ms2, p.wind_angle_deg)
             u_cr = p.critical_wind_speed_ms if p.status == "ok" else math.nan   # no verdict without a valid u_cr
-            ref, margin, verdict, why = compare_point(curve, p.train_speed_kmh, u_cr, self.wind_speed_key)
-            out.append({**p.as_dict(), "reference_wind_speed_ms": ref, "margin_ms": margin, "verdict": verdict,
-                        "verdict_reason": why,
+            stochastic = p.realisations > 0
+            tol = self.search_tolerance_ms if math.isfinite(self.search_tolerance_ms) else 0.0
+            interval = (p.ci_low_ms, p.ci_high_ms) if stochastic else (u_cr - tol, u_cr + tol)
+            c = compare_point(curve, p.train_speed_kmh, u_cr, self.wind_speed_key, self.decision_rule, interval)
+            out.append({**p.as_dict(), "reference_wind_speed_ms": c.reference_ms, "margin_ms": c.margin_ms,
+                        "verdict": c.verdict, "verdict_reason": c.reason, "decision_rule": self.decision_rule,
+                        "straddles_reference": "yes" if c.straddles else "",
+                        "ci_level": self.confidence if stochastic else math.nan,
+                        "search_tolerance_ms": self.search_tolerance_ms,
                         "wind_speed_definition": self.wind_speed_definition,
                         "realisations": p.realisations or ""})
         return out
@@ -238,5 +252,7 @@ def characteristic_wind_curve(inputs, *, store=None, resume: bool = False, jobs:
     curve, single = assemble_curve(points, sweep.records, scenario)
     where = "local processes" if executor is None else executor.describe(len(points))
     return CWCResult(curve, tuple(inputs.references), wind_speed_definition(scenario), single,
-                     wind_speed_key=wind_speed_key(scenario), sweep=sweep,
+                     wind_speed_key=wind_speed_key(scenario), decision_rule=scenario.decision_rule,
+                     confidence=scenario.unsteady.confidence,
+                     search_tolerance_ms=scenario.search.wind_speed_tolerance_ms, sweep=sweep,
                      jobs=jobs, executor=where)

@@ -362,9 +362,16 @@ def verdict_lines(result: CWCResult) -> list[str]:
                 f"{worst['margin_ms']:.2f} m/s at {worst['train_speed_kmh']:g} km/h")
         if without:
             text += f"; {len(without)} without a result"
+        straddling = [r for r in compared if r["straddles_reference"]]
+        if straddling:
+            text += ("; the uncertainty interval straddles the curve at "
+                     + ", ".join(f"{r['train_speed_kmh']:g}" for r in straddling) + " km/h")
         if curve.illustrative:
             text += " - WARNING: an illustrative curve, not an official reference: no normative meaning"
         lines.append(head + text)
+    if result.references:
+        lines.append(f"decision rule: {result.decision_rule}"
+                     + (f"; confidence level {100 * result.confidence:g} %" if result.realisation_points else ""))
     unreferenced = sorted({r["a_q_ms2"] for r in rows if reference_for(result.references, r["a_q_ms2"],
                                                                        r["wind_angle_deg"]) is None})
     if unreferenced:

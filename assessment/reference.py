@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,6 +19,12 @@ from wind.records import spec
 
 VERDICT_PASS, VERDICT_FAIL, VERDICT_NONE = "pass", "fail", ""
 VERDICT_NOT_COMPARABLE = "not comparable"
+
+DECISION_RULES = ("simple_acceptance", "guarded")
+"""How a point's uncertainty enters its verdict (ILAC-G8 terms): ``simple_acceptance`` judges the critical wind
+speed itself (for the stochastic method the mean over the realisations, as EN 14067-6 Annex J reads as the seed
+describes it); ``guarded`` judges the lower end of its uncertainty (the confidence interval's lower bound, or the
+search's tolerance below a steady or gust result), so a point passes only when that lies on or above the curve."""
 
 WIND_SPEED_DEFINITIONS = {
     "steady": "steady wind speed",
@@ -72,9 +79,25 @@ def comparability(curve: ReferenceCurve, definition: str) -> str:
     return ""
 
 
+class Comparison(NamedTuple):
+    """One CWC point against its reference curve."""
+
+    reference_ms: float
+    """The reference wind speed at the point's train speed [m/s] (NaN: no curve, or outside its range)."""
+    margin_ms: float
+    """u_cr - u_ref [m/s] (NaN when not judged)."""
+    verdict: str
+    """"pass", "fail", :data:`VERDICT_NOT_COMPARABLE`, or "" (no curve, outside its range, no result)."""
+    reason: str
+    """Why the point was not comparable, or what the guarded rule decided on; empty otherwise."""
+    straddles: bool
+    """The point's uncertainty interval contains the reference wind speed (lower < u_ref <= upper)."""
+
+
 def compare_point(curve: ReferenceCurve | None, train_speed_kmh: float, critical_wind_speed_ms: float,
-                  definition: str = "steady") -> tuple[float, float, str, str]:
-    """Reference wind speed, margin, verdict and the verdict's reason of one CWC point.
+                  definition: str = "steady", rule: str = "simple_acceptance",
+                  interval_ms: tuple[float, float] = (math.nan, math.nan)) -> Comparison:
+    """One CWC point against its reference curve, by the decision rule.
 
     Parameters
     ----------
@@ -84,25 +107,42 @@ def compare_point(curve: ReferenceCurve | None, train_speed_kmh: float, critical
         The point [km/h, m/s].
     definition : str
         Which wind speed ``critical_wind_speed_ms`` is (a key of :data:`WIND_SPEED_DEFINITIONS`).
+    rule : str
+        One of :data:`DECISION_RULES`.
+    interval_ms : (float, float)
+        The point's uncertainty interval (lower, upper) [m/s]: the confidence interval of a stochastic mean, or
+        u_cr -+ the search's tolerance.
 
     Returns
     -------
-    (float, float, str, str)
-        Reference wind speed at the train speed [m/s] (linear interpolation, NaN outside the curve's
-        range), margin u_cr - u_ref [m/s], and "pass" (margin >= 0), "fail", :data:`VERDICT_NOT_COMPARABLE`
-        (the curve holds another wind speed, or does not say which: margin NaN, the reason given) or "" (no
-        curve, outside its range, no critical wind speed).
+    Comparison
+        Verdict "pass" when the judged value (u_cr, or with ``guarded`` the interval's lower end) lies on or above
+        the reference, "fail" below; :data:`VERDICT_NOT_COMPARABLE` when the curve holds another wind speed or does
+        not say which (margin NaN, the reason given); "" without a curve, outside its speed range, or without a
+        critical wind speed.
     """
+    if rule not in DECISION_RULES:
+        raise ValueError(f"decision rule {rule!r}: expected one of {', '.join(DECISION_RULES)}")
     if curve is None:
-        return math.nan, math.nan, VERDICT_NONE, ""
+        return Comparison(math.nan, math.nan, VERDICT_NONE, "", False)
     v = curve.train_speed_kmh
     if not v[0] <= train_speed_kmh <= v[-1]:
-        return math.nan, math.nan, VERDICT_NONE, ""
+        return Comparison(math.nan, math.nan, VERDICT_NONE, "", False)
     ref = float(np.interp(train_speed_kmh, v, curve.wind_speed_ms))
     if not math.isfinite(critical_wind_speed_ms):
-        return ref, math.nan, VERDICT_NONE, ""
+        return Comparison(ref, math.nan, VERDICT_NONE, "", False)
     why = comparability(curve, definition)
     if why:
-        return ref, math.nan, VERDICT_NOT_COMPARABLE, why
+        return Comparison(ref, math.nan, VERDICT_NOT_COMPARABLE, why, False)
+    low, high = interval_ms
+    straddles = bool(math.isfinite(low) and math.isfinite(high) and low < ref <= high)
     margin = critical_wind_speed_ms - ref
-    return ref, margin, VERDICT_PASS if margin >= 0 else VERDICT_FAIL, ""
+    if rule == "guarded":
+        if not math.isfinite(low):
+            raise ValueError("the guarded decision rule needs the point's uncertainty interval")
+        passed = low >= ref
+        reason = "" if passed == (margin >= 0) else (
+            f"guarded acceptance: the interval's lower end {low:.3f} m/s lies below the reference {ref:.3f} m/s")
+    else:
+        passed, reason = margin >= 0, ""
+    return Comparison(ref, margin, VERDICT_PASS if passed else VERDICT_FAIL, reason, straddles)

@@ -4,6 +4,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from assessment.filtering import FilterSettings
+from assessment.reference import DECISION_RULES
 from assessment.wind_models import WIND_MODELS
 from vehicles.contract import SolverSettings
 from vehicles.registry import MODELS
@@ -116,6 +117,12 @@ class Scenario:
     air_density: float = spec("kg/m^3", "air density rho", 1.225, min_exclusive=0.5, max=2.0)
     gravity: float = spec("m/s^2", "gravitational acceleration", 9.81, min_exclusive=9.0, max=10.5)
     reference_curves: tuple[str, ...] = spec("-", "reference curve files, relative to this file", ())
+    decision_rule: str = spec(
+        "-", "how a point's uncertainty enters its verdict against a reference curve (ILAC-G8 terms): "
+        "simple_acceptance judges the critical wind speed itself (the stochastic method: the mean over the "
+        "realisations, as EN 14067-6 Annex J reads as the seed describes it); guarded judges the lower end of its "
+        "uncertainty (the confidence interval's lower bound; steady and gust points: the search's wind-speed "
+        "tolerance below the result)", "simple_acceptance", choices=DECISION_RULES)
     search: SearchSettings = spec("-", "critical wind speed search", SearchSettings())
     solver: SolverSettings = spec("-", "solver settings", SolverSettings())
     filter: FilterSettings = spec("-", "low-pass filter of the unloading (transient runs)", FilterSettings())

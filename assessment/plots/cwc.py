@@ -55,8 +55,17 @@ def _ok_points(points):
     return [p for p in points if p.status == "ok" and _finite(p.critical_wind_speed_ms)]
 
 
+def _level_text(level) -> str:
+    """'95 % ' for a confidence level of 0.95 (empty when unknown)."""
+    try:
+        level = float(level)
+    except (TypeError, ValueError):
+        return ""
+    return f"{100 * level:g} % " if math.isfinite(level) else ""
+
+
 def _draw_points(ax, points, color, label, marker="o", linestyle="-", band_label=None,
-                 failed_label=None) -> None:
+                 failed_label=None, level=None) -> None:
     """One curve: the valid points joined, its confidence band, crosses at 0 for points without result."""
     ok = sorted(_ok_points(points), key=lambda p: p.train_speed_kmh)
     ax.plot([p.train_speed_kmh for p in ok], [p.critical_wind_speed_ms for p in ok], marker=marker,
@@ -66,7 +75,7 @@ def _draw_points(ax, points, color, label, marker="o", linestyle="-", band_label
         n = band[0].realisations
         ax.fill_between([p.train_speed_kmh for p in band], [p.ci_low_ms for p in band],
                         [p.ci_high_ms for p in band], color=color, alpha=0.2,
-                        label=band_label or f"confidence interval of the mean, N = {n}")
+                        label=band_label or f"{_level_text(level)}confidence interval of the mean, N = {n}")
         ax.errorbar([p.train_speed_kmh for p in band], [p.critical_wind_speed_ms for p in band],
                     yerr=[[p.critical_wind_speed_ms - p.ci_low_ms for p in band],
                           [p.ci_high_ms - p.critical_wind_speed_ms for p in band]],
@@ -145,9 +154,11 @@ def plot_cwc(result, ax=None, title: str | None = None) -> Figure:
     for p in result.points:
         by_aq.setdefault(p.a_q_ms2, []).append(p)
     definition = getattr(result, "wind_speed_definition", "steady wind speed")
+    level = getattr(result, "confidence", None)
     fig, ax_ = _new_figure(ax)
     for i, (aq, pts) in enumerate(sorted(by_aq.items())):
-        _draw_points(ax_, pts, f"C{i}", f"CWC, a_q = {aq:g} m/s$^2$", failed_label=f"no result (a_q = {aq:g})")
+        _draw_points(ax_, pts, f"C{i}", f"CWC, a_q = {aq:g} m/s$^2$", failed_label=f"no result (a_q = {aq:g})",
+                     level=level)
     _draw_references(ax_, result.references)
     _finish(fig, ax_, _axis_label([definition]), title or "Characteristic wind curve", ax is None)
     return fig

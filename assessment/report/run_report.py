@@ -229,6 +229,39 @@ class RunReport:
                            "labels and comments read from it may not describe the values the run used.")
         return out
 
+    @property
+    def ci_level(self) -> float:
+        """The confidence level of the stochastic points' intervals (cwc.csv's ci_level, else the scenario's)."""
+        for p in self.f.points:
+            level = p.number("ci_level")
+            if math.isfinite(level):
+                return level
+        try:
+            return float((self.f.scenario.get("unsteady") or {}).get("confidence"))
+        except (TypeError, ValueError):
+            return math.nan
+
+    def decision_rule_text(self) -> str:
+        rule = self.f.scenario.get("decision_rule") or next(
+            (p.row.get("decision_rule") for p in self.f.points if p.row.get("decision_rule")), "")
+        if rule == "guarded":
+            what = ("guarded acceptance: a point passes when the lower end of its uncertainty lies on or above the "
+                    "reference (the confidence interval's lower bound; steady and gust points: the search's tolerance "
+                    "below the result)")
+        elif rule == "simple_acceptance":
+            what = ("simple acceptance: a point passes when its critical wind speed (for the stochastic method the "
+                    "mean over the realisations) lies on or above the reference")
+        else:
+            what = "not recorded (a run of an earlier version: simple acceptance on the critical wind speed)"
+        tol = next((p.row.get("search_tolerance_ms") for p in self.f.points if p.row.get("search_tolerance_ms")), "")
+        level = self.ci_level
+        parts = [what]
+        if self.stochastic and math.isfinite(level):
+            parts.append(f"confidence level of the intervals {100 * level:g} %")
+        if tol:
+            parts.append(f"numerical uncertainty of every point: the search's tolerance {tol} m/s")
+        return "; ".join(parts) + "."
+
     def verdict_section(self) -> str:
         vd = self.verdict
         unit = "m/s"
@@ -261,6 +294,13 @@ class RunReport:
             if vd.illustrative_curves:
                 headline += " <em>Against an illustrative curve: no normative meaning.</em>"
         body = [f'<p id="verdict-summary" class="headline">{headline}</p>', warning_list(self.warnings())]
+        body.append(f'<p id="decision-rule">Decision rule: {esc(self.decision_rule_text())}</p>')
+        straddling = [p for c in vd.curves for p in c.compared if p.row.get("straddles_reference") == "yes"]
+        if straddling:
+            body.append("<p><strong>The confidence interval straddles the reference curve</strong> at "
+                        + ", ".join(f"{format_value(p.train_speed_kmh)} km/h (a_q = {format_value(p.a_q_ms2)} m/s²)"
+                                    for p in straddling)
+                        + ": the verdict there depends on the decision rule.</p>")
         rows = []
         for c in vd.curves:
             w = c.worst
@@ -311,7 +351,7 @@ class RunReport:
         elif f.points:
             from assessment.plots.cwc import plot_cwc
             result = SimpleNamespace(points=f.points, references=self.references,
-                                     wind_speed_definition=f.wind_speed_definition)
+                                     wind_speed_definition=f.wind_speed_definition, confidence=self.ci_level)
             body.append(figure(figure_png(plot_cwc(result)), "The characteristic wind curve with its reference "
                                "curves, drawn by the report from cwc.csv (the run wrote no cwc.png).",
                                "characteristic wind curve", "fig-cwc"))
@@ -321,7 +361,8 @@ class RunReport:
         columns = [("train_speed_kmh", "train speed [km/h]"), ("a_q_ms2", "a_q [m/s²]"),
                    ("wind_angle_deg", "wind angle [deg]"), ("critical_wind_speed_ms", "u_cr [m/s]")]
         if self.stochastic:
-            columns += [("ci_low_ms", "CI low [m/s]"), ("ci_high_ms", "CI high [m/s]"),
+            level = f"{100 * self.ci_level:g} % " if math.isfinite(self.ci_level) else ""
+            columns += [("ci_low_ms", f"{level}CI low [m/s]"), ("ci_high_ms", f"{level}CI high [m/s]"),
                         ("realisations", "realisations")]
         columns += [("max_unloading", "dQ/Q0 at u_cr"), ("critical_running_gear", "critical running gear"),
                     ("evaluations", "model evaluations"), ("reference_wind_speed_ms", "reference [m/s]"),

@@ -129,7 +129,7 @@ def reference_points(inputs) -> list[tuple[float, float, float]]:
             unlike.append(comparability(curve, key))
             continue
         for v in s.train_speeds_kmh:
-            ref = compare_point(curve, v, 0.0, key)[0]
+            ref = compare_point(curve, v, 0.0, key).reference_ms
             if math.isfinite(ref):
                 out.append((float(v), float(a), ref))
     if not out:

@@ -34,7 +34,7 @@ def _curve(definition):
     ("gust_peak", "gust_peak", VERDICT_PASS), ("steady", "stochastic_mean", VERDICT_NOT_COMPARABLE),
     ("gust_mean", "gust_peak", VERDICT_NOT_COMPARABLE), ("", "steady", VERDICT_NOT_COMPARABLE)])
 def test_compare_point_judges_like_with_like_only(definition, point, verdict):
-    ref, margin, got, why = compare_point(_curve(definition), 250.0, 26.0, point)
+    ref, margin, got, why, _ = compare_point(_curve(definition), 250.0, 26.0, point)
     assert ref == pytest.approx(25.0) and got == verdict
     if verdict == VERDICT_NOT_COMPARABLE:
         assert math.isnan(margin) and why
@@ -87,3 +87,14 @@ def test_a_curve_without_the_field_is_drawn_judged_by_nothing_and_named(tmp_path
                for r in rows)
     warned = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
     assert any(str(undeclared) in m and "add the key wind_speed_definition" in m for m in warned), warned
+
+
+def test_the_report_states_the_decision_rule_and_the_confidence_level(stochastic_run, report_of):
+    html = report_of(stochastic_run)
+    page = parse(html)
+    rule = page.texts["decision-rule"]
+    assert rule.startswith("Decision rule: simple acceptance") and "confidence level of the intervals 95 %" in rule
+    assert "the search's tolerance 0.01 m/s" in rule
+    assert "95 % CI low [m/s]" in html and "95 % CI high [m/s]" in html
+    rows = _rows(stochastic_run)
+    assert all(r["ci_level"] == "0.95" and r["decision_rule"] == "simple_acceptance" for r in rows)
