@@ -149,6 +149,17 @@ def _input_options(p, method: bool = True, aq_help: str = "a_q values [m/s^2], e
     p.add_argument("--aq", type=_floats, help=aq_help)
 
 
+def _version_text() -> str:
+    """The tool's version and the installed Exudyn's (from the package metadata: no import of Exudyn)."""
+    from importlib.metadata import PackageNotFoundError, version
+    from assessment.version import TOOL_VERSION
+    try:
+        exudyn = version("exudyn")
+    except PackageNotFoundError:
+        exudyn = "not installed"
+    return f"run_cwc.py {TOOL_VERSION} (exudyn {exudyn})"
+
+
 def build_parser():
     """The main command's options."""
     from assessment.sweep import DEFAULT_START_METHOD, START_METHODS
@@ -156,6 +167,8 @@ def build_parser():
     p = _Parser(prog="run_cwc.py", description=__doc__.split("\n\n")[0],
                 epilog="subcommands (run_cwc.py NAME --help): " + ", ".join(SUBCOMMANDS))
     _input_options(p)
+    p.add_argument("--version", action="version", version=_version_text(),
+                   help="print the tool's version (and Exudyn's) and exit")
     p.add_argument("--wind-angle-deg", type=float, help="wind angle [deg] (90 = crosswind)")
     p.add_argument("--wind-side", choices=("right", "left"), help="side the wind comes from")
     p.add_argument("--wind", choices=sorted(WIND_MODELS),

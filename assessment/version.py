@@ -1,6 +1,11 @@
 """The tool's version: one place, read by setup.cfg (attr:), run.json and every stored point's inputs."""
-TOOL_VERSION = "0.3.3"
-"""0.3.3: the multibody car's transient runs refuse diverged steps (Exudyn's adaptInitialResidual off, states
+TOOL_VERSION = "0.4.0"
+"""0.4.0: the multibody car restarts (its stochastic and gust evaluations near an earlier full run are rerun in
+windows), starts its searches at the five-mass model's critical wind speed of the same load histories, and runs
+at a Newton tolerance of 1e-3; a run that overturns before the assessment start reads as overturned; reference
+curves declare their wind speed definition (unlike ones are not comparable) and the scenario its decision rule
+(cwc.csv gains ci_level, search_tolerance_ms, decision_rule, straddles_reference, verdict_reason).
+0.3.3: the multibody car's transient runs refuse diverged steps (Exudyn's adaptInitialResidual off, states
 off the rails or with a running gear unloaded are failures), start every run from one equilibrium, declare
 overturning only on its evidence; a failed run is repeated once with half the time step (points record it).
 0.3.2: stochastic evaluations near an earlier full run are rerun in windows (assessment.reruns; critical

@@ -180,3 +180,11 @@ def test_the_end_of_a_run_says_what_it_found_and_one_wall_time(tmp_path, capsys)
     run = json.loads((out / "run.json").read_text())
     (wrote,) = [line for line in lines if line.startswith("wrote")]
     assert wrote.endswith(f"wall time {run['wall_time_s']:.2f} s")
+
+
+def test_version_prints_the_tools_and_exudyns_version(capsys):
+    from importlib.metadata import version
+
+    from assessment.version import TOOL_VERSION
+    assert run_cwc.main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"run_cwc.py {TOOL_VERSION} (exudyn {version('exudyn')})"
