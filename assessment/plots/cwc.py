@@ -39,12 +39,15 @@ class CurveSet:
         What the critical wind speeds refer to (``CWCResult.wind_speed_definition``).
     references : tuple
         The run's reference curves (drawn once even when several runs share them).
+    confidence : float
+        The confidence level of its intervals (stochastic runs; NaN: not known), named in the legend.
     """
 
     label: str
     points: tuple
     wind_speed_definition: str = "steady wind speed"
     references: tuple = ()
+    confidence: float = math.nan
 
 
 def _finite(value) -> bool:
@@ -195,7 +198,8 @@ def plot_cwc_comparison(curves, ax=None, title: str | None = None) -> Figure:
         for aq, pts in sorted(by_aq.items()):
             marker, linestyle = style[aq]
             _draw_points(ax_, pts, f"C{i}", f"{name}, a_q = {aq:g} m/s$^2$", marker=marker, linestyle=linestyle,
-                         band_label=f"{c.label}, a_q = {aq:g}: confidence interval of the mean",
+                         band_label=f"{c.label}, a_q = {aq:g}: {_level_text(c.confidence)}confidence interval of "
+                                    "the mean",
                          failed_label=f"{c.label}, a_q = {aq:g}: no result")
     _draw_references(ax_, references)
     _finish(fig, ax_, _axis_label(definitions), title or "Characteristic wind curves compared", ax is None)

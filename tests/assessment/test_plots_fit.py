@@ -51,7 +51,7 @@ def stochastic_result():
            for v in (120, 200, 300, 400)]
     pts.append(point(250, 1.0, math.nan, status="failed"))
     return SimpleNamespace(points=pts, references=(REFERENCE,),
-                           wind_speed_definition="mean wind speed (mean over realisations)")
+                           wind_speed_definition="mean wind speed (mean over realisations)", confidence=0.95)
 
 
 def test_the_overflow_measure_sees_a_label_that_is_cut_off():
@@ -65,6 +65,8 @@ def test_stochastic_cwc_figure_fits_with_its_long_axis_label():
     assert_fits(fig)
     label = fig.axes[0].get_ylabel()
     assert label.startswith("critical wind speed [m/s]") and "mean over realisations" in label
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any(t.startswith("95 % confidence interval of the mean") for t in legend), legend
 
 
 def test_steady_cwc_figure_fits():
@@ -77,7 +79,7 @@ def test_comparison_figure_fits_and_draws_each_run_and_each_reference_once():
                  "steady wind speed", (REFERENCE,))
     b = CurveSet("multibody", tuple(point(v, aq, 39 - v / 20 - 5 * aq, n=20, half_width=0.5)
                                     for aq in (0.0, 1.0) for v in (120, 300)),
-                 "mean wind speed (mean over realisations)", (REFERENCE,))
+                 "mean wind speed (mean over realisations)", (REFERENCE,), confidence=0.95)
     fig = plot_cwc_comparison([a, b])
     assert_fits(fig)
     ax = fig.axes[0]
@@ -85,6 +87,7 @@ def test_comparison_figure_fits_and_draws_each_run_and_each_reference_once():
     assert sum("illustrative reference curve" in t for t in labels) == 1
     assert sum(t.startswith("five_mass [steady wind speed], a_q") for t in labels) == 2
     assert sum(t.startswith("multibody [mean wind speed") for t in labels) == 2
+    assert sum(t.endswith(": 95 % confidence interval of the mean") for t in labels) == 2    # the level stands beside
     assert "definitions differ" in ax.get_ylabel()
 
 
