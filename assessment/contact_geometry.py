@@ -109,7 +109,8 @@ def contact_geometry(out: str | Path, y_mm, *, wheel: str | Path | None = None, 
     Parameters
     ----------
     out : str or Path
-        CSV file to write (its folder must exist); the PNG gets the same stem.
+        CSV file to write (a missing folder is created, as the main command creates its ``--out``); the PNG gets the
+        same stem.
     y_mm : array_like
         Lateral wheelset displacements, positive towards the right rail [mm].
     wheel, rail : str or Path, optional
@@ -141,7 +142,7 @@ def contact_geometry(out: str | Path, y_mm, *, wheel: str | Path | None = None, 
     y_mm = np.asarray(y_mm, dtype=float)
     if y_mm.ndim != 1 or y_mm.size == 0 or not np.isfinite(y_mm).all() or np.abs(y_mm).max() > MAX_LATERAL_MM:
         raise InputError(f"y_mm: expected finite lateral displacements within +-{MAX_LATERAL_MM:g} mm")
-    check_output_file(out, also=() if not plot else (out.with_suffix(".png"),))
+    check_output_file(out, also=() if not plot else (out.with_suffix(".png"),), create_folder=True)
     if plot and out.with_suffix(".png") == out:
         raise InputError(f"--out {str(out)!r}: the figure would overwrite the CSV (it takes the name with .png); "
                          "give the CSV another name or add --no-plot")
@@ -160,6 +161,7 @@ def contact_geometry(out: str | Path, y_mm, *, wheel: str | Path | None = None, 
     w = csv.writer(text)
     w.writerow(COLUMNS)
     w.writerows([[f"{v:.9g}" for v in row] for row in rows])
+    out.parent.mkdir(parents=True, exist_ok=True)      # checked above; created once there is something to write
     write_text_atomic(out, text.getvalue())
     summary = {"csv": str(out), "points": int(y_mm.size), "setup": setup.as_dict(),
                "wheel": pair.wheel.source, "rail": pair.rail_profile.source}

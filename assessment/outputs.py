@@ -451,10 +451,13 @@ def check_output_folder(out: str | Path, *, resume: bool = False, force: bool = 
         _refuse(option, out, f"cannot be used as the output folder ({err})")
 
 
-def check_output_file(path: str | Path, *, also: tuple = (), option: str = "--out") -> None:
+def check_output_file(path: str | Path, *, also: tuple = (), option: str = "--out",
+                      create_folder: bool = False) -> None:
     """Refuse an output file (and the files ``also`` written beside it) that could not be written.
 
-    The file's folder must exist; the file may exist (it is replaced) but must not be a folder.
+    The file's folder must exist, or with ``create_folder`` the nearest existing folder above it must take a new
+    folder (the writer creates it, as the main command creates its ``--out``); the file may exist (it is replaced)
+    but must not be a folder.
     """
     path = Path(path)
     try:
@@ -464,7 +467,10 @@ def check_output_file(path: str | Path, *, also: tuple = (), option: str = "--ou
                 _refuse(option, p, "is a folder; expected the name of a file")
         parent = path.parent
         if not os.path.lexists(parent):
-            _refuse(option, path, f"folder {str(parent)!r} does not exist")
+            if not create_folder:
+                _refuse(option, path, f"folder {str(parent)!r} does not exist")
+            _check_writable(_nearest_existing(path, option), option, path, create=True)
+            return
         if not parent.is_dir():
             _refuse(option, path, f"{str(parent)!r} is not a folder")
         _check_writable(parent, option, path)

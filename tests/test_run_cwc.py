@@ -188,3 +188,13 @@ def test_version_prints_the_tools_and_exudyns_version(capsys):
     from assessment.version import TOOL_VERSION
     assert run_cwc.main(["--version"]) == 0
     assert capsys.readouterr().out.strip() == f"run_cwc.py {TOOL_VERSION} (exudyn {version('exudyn')})"
+
+
+def test_contact_geometry_creates_its_output_folder(tmp_path):
+    """As the main command creates --out: a missing folder (nested) is made, but only once there is a result."""
+    out = tmp_path / "new" / "deeper" / "g.csv"
+    assert run_cwc.main(["contact-geometry", "--y-mm", "-1:1:1", "--no-plot", "--out", str(out)]) == 0
+    assert out.is_file() and len(out.read_text().splitlines()) == 4
+    refused = tmp_path / "other" / "g.csv"
+    assert run_cwc.main(["contact-geometry", "--y-mm", "99", "--no-plot", "--out", str(refused)]) == 2
+    assert not refused.parent.exists()                   # a refused input leaves no folder behind

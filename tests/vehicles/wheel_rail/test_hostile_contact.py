@@ -156,13 +156,15 @@ def test_hostile_contact_geometry_inputs_all(tmp_path, case):
     _refused(tmp_path, case)
 
 
-@pytest.mark.parametrize("how", ["a folder", "below a file", "missing folder", "name of 300 bytes", "in /proc",
+@pytest.mark.parametrize("how", ["a folder", "below a file", "missing folder below a file", "name of 300 bytes",
+                                 "in /proc",
                                  "png is the csv"])
 def test_unusable_out_is_refused(tmp_path, how):
     (tmp_path / "file").write_text("x")
     out, extra, expect = {"a folder": (tmp_path, [], "is a folder"),
                           "below a file": (tmp_path / "file" / "g.csv", [], "not a folder"),
-                          "missing folder": (tmp_path / "nope" / "g.csv", [], "does not exist"),
+                          # (a missing folder elsewhere is created: tests/test_run_cwc.py)
+                          "missing folder below a file": (tmp_path / "file" / "nope" / "g.csv", [], "which is a file"),
                           "name of 300 bytes": (tmp_path / ("g" * 300 + ".csv"), [], "at most 255 bytes"),
                           "in /proc": (__import__("pathlib").Path("/proc/g.csv"), [], "pseudo file system"),
                           "png is the csv": (tmp_path / "g.png", [], "overwrite the CSV")}[how]
