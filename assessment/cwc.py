@@ -49,6 +49,11 @@ class CWCResult:
     search_tolerance_ms: float = math.nan
     """The search's wind-speed tolerance: the numerical uncertainty of every point, the only one of a steady or gust
     point (``search.wind_speed_tolerance_ms``) [m/s]."""
+    run_id: str = ""
+    """The run's unique identifier (:func:`new_run_id`), on its figures, in run.json and on every page of its
+    report; empty for a result not made by :func:`characteristic_wind_curve`."""
+    vehicle: str = ""
+    """The vehicle's name (its file's ``name``), on the figures."""
     sweep: object = None   # assessment.sweep.SweepResult of the run that computed it
     jobs: int = 1
     executor: str = "local processes"
@@ -182,6 +187,15 @@ def prepare_workers(scenario, start_method: str) -> None:
         _signal()
 
 
+def new_run_id(now=None) -> str:
+    """A unique identifier of a run: its UTC start to the second and 32 random bits, e.g.
+    ``CWC-20261225T011234Z-3fa2b1c9`` (sortable by time; two runs started in the same second differ)."""
+    import secrets
+    from datetime import datetime, timezone
+    now = now or datetime.now(timezone.utc)
+    return f"CWC-{now.strftime('%Y%m%dT%H%M%SZ')}-{secrets.token_hex(4)}"
+
+
 def preload_model(scenario, quiet: bool = False) -> None:
     """Import the scenario's vehicle model (and Exudyn) before the sweep; ``quiet`` drops Exudyn's import
     notes (``assessment.points.import_model``)."""
@@ -230,6 +244,7 @@ def characteristic_wind_curve(inputs, *, store=None, resume: bool = False, jobs:
     """
     from assessment.points import assemble_curve, evaluate_sweep_point, sweep_points
     scenario = inputs.scenario
+    run_id = new_run_id()
     select_exudyn_module(fast=False)   # the environment matches a module already loaded
     points = sweep_points(inputs.vehicle, scenario, time_history_dir, exudyn_module=exudyn_module())
     if executor is not None:   # its workers are other processes: they load the module this one would
@@ -254,5 +269,6 @@ def characteristic_wind_curve(inputs, *, store=None, resume: bool = False, jobs:
     return CWCResult(curve, tuple(inputs.references), wind_speed_definition(scenario), single,
                      wind_speed_key=wind_speed_key(scenario), decision_rule=scenario.decision_rule,
                      confidence=scenario.unsteady.confidence,
-                     search_tolerance_ms=scenario.search.wind_speed_tolerance_ms, sweep=sweep,
+                     search_tolerance_ms=scenario.search.wind_speed_tolerance_ms, run_id=run_id,
+                     vehicle=inputs.vehicle.vehicle.name, sweep=sweep,
                      jobs=jobs, executor=where)

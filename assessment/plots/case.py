@@ -1,11 +1,62 @@
-"""Figure of one case's time histories (seed Fig. 16 and 17) from a time-history CSV of run_cwc.py."""
+"""Figure of one case's time histories (seed Fig. 16 and 17) from a time-history CSV of run_cwc.py.
+
+The title says which point it is: train speed v and a_q from the file's name (``assessment.points.point_id``,
+e.g. ``aq0.500_v0300.00_r0007.csv``), the realisation of a stochastic point, and the mean wind speed the case ran
+at from the file's ``mean_wind_speed_ms`` column. Both legends lie below their axes, where they cover no curve;
+the assessed instant is a dot on the unloading with its value in the legend, not a text over the curves.
+"""
 from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
+from assessment.plots.legends import legend_below
 from assessment.wind_models import AssessedInstant, largest_filtered_unloading, wind_model
 
 _GEARS = ("front", "rear")
+
+
+_POINT_NAME = re.compile(r"aq(m?)(\d+(?:\.\d+)?)_v(\d+(?:\.\d+)?)(?:_r(\d+))?")
+"""The name ``assessment.points.point_id`` gives a point's files (``m``: a negative a_q)."""
+
+
+class FilePoint(NamedTuple):
+    """The point a time-history file belongs to, read from its name."""
+
+    train_speed_kmh: float
+    a_q_ms2: float
+    realisation: int
+    """-1: not a realisation of a stochastic point."""
+
+
+def point_of_file(path) -> FilePoint | None:
+    """Train speed, a_q and realisation from a time-history file's name (``aq0.500_v0300.00_r0007.csv``), or None
+    when the name is not a point's."""
+    found = _POINT_NAME.fullmatch(Path(path).stem)
+    if found is None:
+        return None
+    sign, a_q, speed, realisation = found.groups()
+    return FilePoint(float(speed), -float(a_q) if sign else float(a_q), -1 if realisation is None else int(realisation))
+
+
+def case_title(path, mean_wind_speed_ms: float, run: int, runs: int, scenario=None) -> str:
+    """Two lines: the point (v [km/h], a_q [m/s²], the realisation), then the wind (the wind model when the
+    scenario is known, the mean wind speed [m/s], the run shown when the file has several: its number in the
+    file's ``run`` column)."""
+    point = point_of_file(path)
+    first = ""
+    if point is not None:
+        first = f"v = {point.train_speed_kmh:g} km/h, a_q = {point.a_q_ms2:g} m/s²"
+        if point.realisation >= 0:
+            first += f", realisation {point.realisation}"
+    model = f"{wind_model(scenario.wind_model).label}: " if scenario is not None else ""
+    second = f"{model}mean wind speed {mean_wind_speed_ms:.3f} m/s"
+    if runs > 1:
+        second += f" (run {run} of runs 0-{runs - 1})"
+    return f"{first}\n{second}" if first else second
 
 
 def _wheel_columns(names) -> list:
@@ -97,13 +148,13 @@ def plot_case_file(csv_path, limit=0.9, scenario=None):
     instant = time_history_instant(data, scenario)
     d = data[data["run"] == instant.run]
     wheelsets = _wheel_columns(data.dtype.names)
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 8.2 if wheelsets else 7.6), sharex=True)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 6.6 if wheelsets else 6.2), sharex=True)
     plot_wind_history(d["time_s"], {"front running gear": d["wind_front_ms"], "rear running gear": d["wind_rear_ms"]},
                       ax=top)
     forces, styles = _wheel_forces(d, wheelsets)
     settled = scenario is not None and scenario.wind_model == "steady" and instant.sample == len(d) - 1
-    text = (f"{'settled' if settled else 'max'} {instant.value:.3f} ({_GEARS[instant.gear]})\n"
-            f"t = {instant.time_s:.2f} s")
+    text = (f"assessed: {'settled' if settled else 'max'} {instant.value:.3f} ({_GEARS[instant.gear]}) "
+            f"at t = {instant.time_s:.2f} s")
     plot_wheel_forces(d["time_s"], forces, {"filtered dQ/Q0 front": d["unloading_filtered_front"],
                                             "filtered dQ/Q0 rear": d["unloading_filtered_rear"]},
                       limit=limit, ax=bottom, styles=styles, maximum=(instant.time_s, instant.value, text))
@@ -112,13 +163,12 @@ def plot_case_file(csv_path, limit=0.9, scenario=None):
         bottom.set_ylim(0.0, 1.3e-3 * max(float(np.max(f)) for f in forces.values()))   # plotted in kN
         low, high = twin.get_ylim()
         twin.set_ylim(min(low, -0.02), max(high, 1.0))
-    top.set_title(f"mean wind {d['mean_wind_speed_ms'][0]:.3f} m/s (run {int(instant.run)})")
-    top.set_xlabel("")
-    legend = bottom.get_legend()   # forces and unloading; moved below the axes, where it hides no curve
-    handles = list(getattr(legend, "legend_handles", None) or legend.legendHandles)
-    labels = [t.get_text() for t in legend.get_texts()]
-    legend.remove()
-    bottom.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3,
-                  fontsize="small", frameon=False)
+    top.set_title(case_title(csv_path, float(d["mean_wind_speed_ms"][0]), int(instant.run), len(np.unique(data["run"])),
+                             scenario), fontsize="medium")
+    top.set_xlabel("")   # the time axis is the lower one's (shared)
+    legend_below(top, ncol=2, fontsize="small", grow=True)     # the legends below their axes: they hide no curve
+    handles, labels = (a + b for a, b in zip(bottom.get_legend_handles_labels(),
+                                             fig.axes[-1].get_legend_handles_labels(), strict=True))
+    legend_below(bottom, handles, labels, ncol=3, fontsize="small", grow=True)
     fig.tight_layout()
     return fig

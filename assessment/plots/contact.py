@@ -1,5 +1,7 @@
-"""Plot of the wheel-rail contact geometry characteristic."""
+"""Plot of the wheel-rail contact geometry characteristic (its legend below the axes, over no curve)."""
 from __future__ import annotations
+
+from assessment.plots.legends import legend_below
 
 
 def plot_contact_characteristic(y_mm, delta_r_mm, angle_right_rad, angle_left_rad, roll_rad=None,
@@ -27,7 +29,8 @@ def plot_contact_characteristic(y_mm, delta_r_mm, angle_right_rad, angle_left_ra
     """
     import matplotlib.pyplot as plt
 
-    if ax is None:
+    own = ax is None
+    if own:
         fig, ax = plt.subplots(figsize=(7, 4.2))
     else:
         fig = ax.figure
@@ -43,7 +46,7 @@ def plot_contact_characteristic(y_mm, delta_r_mm, angle_right_rad, angle_left_ra
         ax2.plot(y_mm, 1e3 * np.asarray(roll_rad) / 10.0, "g:", label=r"roll / 10 [mrad]")
     ax2.set_ylabel("contact angle [rad]")
     lines = ax.get_lines() + ax2.get_lines()
-    ax.legend(lines, [ln.get_label() for ln in lines], loc="upper left", fontsize=8)
+    legend_below(ax, lines, [ln.get_label() for ln in lines], fontsize=8, ncol=len(lines), grow=own)
     if title:
         ax.set_title(title)
     fig.tight_layout()

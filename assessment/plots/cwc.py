@@ -6,7 +6,20 @@ of one vehicle. A point is anything with the attributes of ``assessment.evaluati
 drawn (``train_speed_kmh``, ``a_q_ms2``, ``critical_wind_speed_ms``, ``status``, ``ci_low_ms``,
 ``ci_high_ms``, ``realisations``); a reference curve anything with those of
 ``assessment.reference.ReferenceCurve``. Every label and the legend lie inside the figure: the legend
-goes below the axes and the figure grows with it.
+goes below the axes, where it covers no point, and the figure grows with it.
+
+What the figure marks besides the curves:
+
+* points without a valid critical wind speed (``status`` not "ok"): a cross on the bottom axis at their train
+  speed, in the colour of their a_q, legend "no valid u_cr" with their statuses;
+* points whose verdict is :data:`~assessment.reference.VERDICT_FAIL` (below their reference curve) or
+  :data:`~assessment.reference.VERDICT_NOT_COMPARABLE` (the curve holds another wind speed): a ring or a
+  square around the point, one legend entry each. The verdicts are the result's own (``result.rows()``) or
+  the points' ``verdict`` attribute (a report's points read from ``cwc.csv``);
+* the confidence interval of a stochastic mean: a band over the train speed where a curve has two or more
+  such points, error bars where it has one; the legend shows the artist drawn, with the confidence level;
+* the vehicle and the run identifier (``result.vehicle``, ``result.run_id``) under the title, when known;
+  in the comparison, each run's identifier (``CurveSet.run_id``) in its legend entries.
 """
 from __future__ import annotations
 
@@ -14,6 +27,9 @@ import math
 import textwrap
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
+
+from assessment.plots.legends import legend_below
+from assessment.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE
 
 if TYPE_CHECKING:   # matplotlib is imported inside the functions
     from matplotlib.figure import Figure
@@ -41,6 +57,8 @@ class CurveSet:
         The run's reference curves (drawn once even when several runs share them).
     confidence : float
         The confidence level of its intervals (stochastic runs; NaN: not known), named in the legend.
+    run_id : str
+        The run's identifier (``CWCResult.run_id``), in the run's legend entries; empty: not shown.
     """
 
     label: str
@@ -48,6 +66,7 @@ class CurveSet:
     wind_speed_definition: str = "steady wind speed"
     references: tuple = ()
     confidence: float = math.nan
+    run_id: str = ""
 
 
 def _finite(value) -> bool:
@@ -69,24 +88,75 @@ def _level_text(level) -> str:
 
 def _draw_points(ax, points, color, label, marker="o", linestyle="-", band_label=None,
                  failed_label=None, level=None) -> None:
-    """One curve: the valid points joined, its confidence band, crosses at 0 for points without result."""
+    """One curve: the valid points joined, their confidence intervals, crosses on the bottom axis for the points
+    without a valid critical wind speed."""
     ok = sorted(_ok_points(points), key=lambda p: p.train_speed_kmh)
     ax.plot([p.train_speed_kmh for p in ok], [p.critical_wind_speed_ms for p in ok], marker=marker,
             linestyle=linestyle, color=color, ms=4, label=label)
-    band = [p for p in ok if _finite(p.ci_low_ms) and _finite(p.ci_high_ms)]
-    if band:  # stochastic method: confidence band of the mean (seed Fig. 19), bars where it has one point
-        n = band[0].realisations
-        ax.fill_between([p.train_speed_kmh for p in band], [p.ci_low_ms for p in band],
-                        [p.ci_high_ms for p in band], color=color, alpha=0.2,
-                        label=band_label or f"{_level_text(level)}confidence interval of the mean, N = {n}")
-        ax.errorbar([p.train_speed_kmh for p in band], [p.critical_wind_speed_ms for p in band],
-                    yerr=[[p.critical_wind_speed_ms - p.ci_low_ms for p in band],
-                          [p.ci_high_ms - p.critical_wind_speed_ms for p in band]],
-                    fmt="none", ecolor=color, elinewidth=1.0, capsize=3, alpha=0.8)
+    with_ci = [p for p in ok if _finite(p.ci_low_ms) and _finite(p.ci_high_ms)]
+    if with_ci:
+        ci_label = band_label or (f"{_level_text(level)}confidence interval of the mean, "
+                                  f"N = {with_ci[0].realisations}")
+        _draw_intervals(ax, with_ci, color, ci_label)
     bad = [p for p in points if p not in ok]
     if bad:
-        ax.plot([p.train_speed_kmh for p in bad], [0.0] * len(bad), "x", color=color, ms=7,
-                label=failed_label or "no result")
+        statuses = ", ".join(dict.fromkeys(str(p.status) for p in bad))
+        # on the bottom axis (x in data, y in axes units): the crosses do not stretch the wind-speed axis
+        ax.plot([p.train_speed_kmh for p in bad], [0.0] * len(bad), "x", color=color, ms=7, mew=1.5,
+                transform=ax.get_xaxis_transform(), clip_on=False, zorder=5,
+                label=f"{failed_label or 'no valid u_cr'} ({statuses})")
+
+
+def _draw_intervals(ax, points, color, label) -> None:
+    """Confidence intervals of stochastic means: a band where two or more points have one (seed Fig. 19), error
+    bars at a single point; the legend entry is the artist drawn (a patch for the band, a bar for the bars)."""
+    v = [p.train_speed_kmh for p in points]
+    if len(points) >= 2:
+        ax.fill_between(v, [p.ci_low_ms for p in points], [p.ci_high_ms for p in points], color=color, alpha=0.2,
+                        linewidth=0.0, label=label)
+        return
+    ax.errorbar(v, [p.critical_wind_speed_ms for p in points],
+                yerr=[[p.critical_wind_speed_ms - p.ci_low_ms for p in points],
+                      [p.ci_high_ms - p.critical_wind_speed_ms for p in points]],
+                fmt="none", ecolor=color, elinewidth=1.0, capsize=3, alpha=0.8, label=label)
+
+
+VERDICT_MARKS = {
+    VERDICT_FAIL: ({"marker": "o", "ms": 11, "mfc": "none", "mec": "red", "mew": 1.6},
+                   "below its reference curve (verdict fail)"),
+    VERDICT_NOT_COMPARABLE: ({"marker": "s", "ms": 11, "mfc": "none", "mec": "0.35", "mew": 1.4},
+                             "not comparable with its reference curve (other wind speed)"),
+}
+"""Verdict -> (marker style, legend text) of the marks drawn around the points of that verdict."""
+
+
+def point_verdicts(result, points) -> list:
+    """The verdict of each point: from ``result.rows()`` (a ``CWCResult``) when the result has them, otherwise
+    each point's ``verdict`` attribute (``assessment.report.run_folder.ResultPoint``), "" without one."""
+    rows = getattr(result, "rows", None)
+    if callable(rows):
+        table = rows()
+        if len(table) == len(points):
+            return [str(r.get("verdict", "") or "") for r in table]
+    return [str(getattr(p, "verdict", "") or "") for p in points]
+
+
+def _draw_verdicts(ax, points, verdicts) -> None:
+    """A ring around each point below its reference, a square around each that is not comparable with it; a point
+    without a valid u_cr goes on the bottom axis (it has its cross there already, the mark says its verdict)."""
+    for verdict, (style, text) in VERDICT_MARKS.items():
+        marked = [p for p, vd in zip(points, verdicts, strict=True) if vd == verdict]
+        if not marked:
+            continue
+        valid = [p for p in marked if p in _ok_points(marked)]
+        others = [p for p in marked if p not in valid]
+        if valid:
+            ax.plot([p.train_speed_kmh for p in valid], [p.critical_wind_speed_ms for p in valid], linestyle="none",
+                    zorder=4, label=text, gid=f"verdict {verdict}", **style)
+        if others:
+            ax.plot([p.train_speed_kmh for p in others], [0.0] * len(others), linestyle="none", zorder=4,
+                    transform=ax.get_xaxis_transform(), clip_on=False, label="_nolegend_" if valid else text,
+                    gid=f"verdict {verdict}", **style)
 
 
 def _reference_key(curve) -> tuple:
@@ -115,25 +185,29 @@ def _axis_label(definitions) -> str:
     return "\n".join(["critical wind speed [m/s]"] + textwrap.wrap(what, LABEL_WIDTH))
 
 
+def identity_line(vehicle: str = "", run_id: str = "") -> str:
+    """The line under a CWC figure's title naming the vehicle and the run ("" when neither is known)."""
+    parts = ([f"vehicle {vehicle}"] if vehicle else []) + ([f"run {run_id}"] if run_id else [])
+    return ", ".join(parts)
+
+
 def _new_figure(ax):
     import matplotlib.pyplot as plt
     if ax is not None:
         return ax.figure, ax
-    return plt.subplots(figsize=(7.5, 5.0))
+    return plt.subplots(figsize=(7.5, 4.4))
 
 
-def _finish(fig, ax, ylabel: str, title: str, own_figure: bool) -> None:
-    """Labels, grid, the legend below the axes; an own figure grows with the legend and is laid out."""
+def _finish(fig, ax, ylabel: str, title: str, own_figure: bool, identity: str = "") -> None:
+    """Labels, grid, the title (with the identity line under it), the legend below the axes; an own figure grows
+    with the legend and is laid out."""
     ax.set_xlabel("train speed [km/h]")
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    ax.set_title(f"{title}\n{identity}" if identity else title, fontsize="medium")
     ax.grid(True, alpha=0.3)
-    handles, labels = ax.get_legend_handles_labels()
-    ncol = 1 if max((len(t) for t in labels), default=0) > 48 else 2
-    ax.legend(handles, labels, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=ncol,
-              frameon=False)
+    longest = max((len(t) for t in ax.get_legend_handles_labels()[1]), default=0)
+    legend_below(ax, fontsize=8, ncol=1 if longest > 48 else 2, grow=own_figure)
     if own_figure:
-        fig.set_figheight(4.3 + 0.19 * math.ceil(len(labels) / ncol))
         fig.tight_layout()
 
 
@@ -143,27 +217,32 @@ def plot_cwc(result, ax=None, title: str | None = None) -> Figure:
     Parameters
     ----------
     result : assessment.cwc.CWCResult
-        Or anything with ``points``, ``references`` and ``wind_speed_definition``.
+        Or anything with ``points``, ``references`` and ``wind_speed_definition`` (optional: ``confidence``,
+        ``rows()`` or points with a ``verdict``, ``vehicle``, ``run_id``).
     ax : matplotlib.axes.Axes, optional
         Axes to draw into (the caller then arranges the figure).
     title : str, optional
-        Figure title (default "Characteristic wind curve").
+        Figure title (default "Characteristic wind curve"); the vehicle and the run identifier follow it on a line
+        of their own when the result names them.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    points = list(result.points)
     by_aq = {}
-    for p in result.points:
+    for p in points:
         by_aq.setdefault(p.a_q_ms2, []).append(p)
     definition = getattr(result, "wind_speed_definition", "steady wind speed")
     level = getattr(result, "confidence", None)
     fig, ax_ = _new_figure(ax)
     for i, (aq, pts) in enumerate(sorted(by_aq.items())):
-        _draw_points(ax_, pts, f"C{i}", f"CWC, a_q = {aq:g} m/s$^2$", failed_label=f"no result (a_q = {aq:g})",
-                     level=level)
+        _draw_points(ax_, pts, f"C{i}", f"CWC, a_q = {aq:g} m/s$^2$",
+                     failed_label=f"no valid u_cr, a_q = {aq:g} m/s$^2$", level=level)
+    _draw_verdicts(ax_, points, point_verdicts(result, points))
     _draw_references(ax_, result.references)
-    _finish(fig, ax_, _axis_label([definition]), title or "Characteristic wind curve", ax is None)
+    identity = identity_line(str(getattr(result, "vehicle", "") or ""), str(getattr(result, "run_id", "") or ""))
+    _finish(fig, ax_, _axis_label([definition]), title or "Characteristic wind curve", ax is None, identity)
     return fig
 
 
@@ -174,7 +253,7 @@ def plot_cwc_comparison(curves, ax=None, title: str | None = None) -> Figure:
     Parameters
     ----------
     curves : sequence of CurveSet
-        One per run, in legend order.
+        One per run, in legend order; a run's identifier (``run_id``) follows its name in the legend.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into.
     title : str, optional
@@ -190,17 +269,22 @@ def plot_cwc_comparison(curves, ax=None, title: str | None = None) -> Figure:
     shared = len(set(definitions)) == 1
     references = [r for c in curves for r in c.references]
     fig, ax_ = _new_figure(ax)
+    points, verdicts = [], []
     for i, c in enumerate(curves):
         by_aq = {}
         for p in c.points:
             by_aq.setdefault(p.a_q_ms2, []).append(p)
-        name = c.label if shared else f"{c.label} [{c.wind_speed_definition}]"
+        run = f" ({c.run_id})" if getattr(c, "run_id", "") else ""
+        name = f"{c.label}{run}" if shared else f"{c.label}{run} [{c.wind_speed_definition}]"
         for aq, pts in sorted(by_aq.items()):
             marker, linestyle = style[aq]
             _draw_points(ax_, pts, f"C{i}", f"{name}, a_q = {aq:g} m/s$^2$", marker=marker, linestyle=linestyle,
                          band_label=f"{c.label}, a_q = {aq:g}: {_level_text(c.confidence)}confidence interval of "
                                     "the mean",
-                         failed_label=f"{c.label}, a_q = {aq:g}: no result")
+                         failed_label=f"{c.label}, a_q = {aq:g}: no valid u_cr")
+        points += list(c.points)
+        verdicts += point_verdicts(None, list(c.points))
+    _draw_verdicts(ax_, points, verdicts)
     _draw_references(ax_, references)
     _finish(fig, ax_, _axis_label(definitions), title or "Characteristic wind curves compared", ax is None)
     return fig

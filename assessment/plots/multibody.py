@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from assessment.plots.legends import figure_legend_below, tight_layout_above
+
 SIDES = ("windward", "lee")
 CURVES = ("wheel_profile_m", "rail_profile_m")
 POINTS = ("point_m", "law_point_m")
@@ -113,7 +115,8 @@ def plot_contact_view(view: dict, title: str | None = None):
         One axes per wheel (the left rail's on the left), in mm around the contact point: the wheel
         profile (blue), the rail profile (grey), the contact point of the geometry of eq. (8) (red dot,
         ``gid`` "contact_point"), the contact law's point (open circle), the rail's force on the wheel
-        along the contact normal (arrow), and the contact angle and forces written in the axes.
+        along the contact normal (arrow), and the contact angle and forces written in the axes; one legend for
+        both under the figure.
     """
     import matplotlib.pyplot as plt
 
@@ -133,7 +136,9 @@ def plot_contact_view(view: dict, title: str | None = None):
             title += f", wind {view['wind_speed_ms']:.2f} m/s"
         title += "\nseen from behind; wind from the " + ("right" if view["lee_sign"] > 0 else "left")
     fig.suptitle(title, fontsize="medium")
-    fig.tight_layout()
+    # one legend for both wheels (the same items), under the figure: none covers a profile
+    legend = figure_legend_below(fig, *axes[0].get_legend_handles_labels(), ncol=4)
+    tight_layout_above(fig, legend)
     return fig
 
 
@@ -165,7 +170,6 @@ def _draw_wheel(ax, w: dict, side: str, rail: str) -> None:
     x, ha = (0.97, "right") if rail == "left" else (0.03, "left")     # on the track centre's side, above the flange
     ax.text(x, 0.97, text, transform=ax.transAxes, va="top", ha=ha, fontsize="small", gid="contact_text",
             bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9})
-    ax.legend(loc="lower left" if rail == "left" else "lower right", fontsize="x-small", framealpha=0.9)
     ax.grid(True, alpha=0.3)
 
 

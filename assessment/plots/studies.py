@@ -1,8 +1,25 @@
 """Figures of the design studies (docs/studies.md): the risk of a line, u_cr over the wind angle, the
-sensitivity tornado. matplotlib is imported inside the functions; each returns the figure."""
+sensitivity tornado, the optimisation history. matplotlib is imported inside the functions; each returns the
+figure. Legends lie outside the axes (below, or to the right), every numeric axis label carries its unit."""
 from __future__ import annotations
 
 import math
+
+from assessment.plots.legends import legend_below
+
+_SUFFIX_UNITS = (("_kmh", "km/h"), ("_ms2", "m/s²"), ("_ms", "m/s"), ("_deg", "deg"), ("_rad", "rad"),
+                 ("_hz", "Hz"), ("_s", "s"), ("_m", "m"), ("_n", "N"), ("_nm", "N m"))
+"""Unit of an input key by its suffix (docs/nomenclature.md: public speeds and angles carry one)."""
+
+
+def parameter_unit(key: str) -> str:
+    """The unit of an input parameter's value for an axis label: by the key's suffix, otherwise "SI" (inputs
+    are SI by policy where the key names no unit)."""
+    name = key.rsplit(".", 1)[-1].lower()
+    for suffix, unit in _SUFFIX_UNITS:
+        if name.endswith(suffix):
+            return unit
+    return "SI"
 
 
 def plot_risk(result, note: str = ""):
@@ -20,7 +37,7 @@ def plot_risk(result, note: str = ""):
     ax1.set_xlabel("train speed [km/h]")
     ax1.set_ylabel("critical wind speed [m/s]")
     ax1.grid(True, alpha=0.3)
-    ax1.legend(loc="upper right", fontsize=8)
+    legend_below(ax1, fontsize=8, ncol=1, grow=True)
     names = [s.name for s in result.segments] + ["line (worst)", "line (indep.)"]
     values = [s.probability for s in result.segments] + [result.line_correlated, result.line_independent]
     colors = ["C0"] * len(result.segments) + ["C3", "C1"]
@@ -32,7 +49,7 @@ def plot_risk(result, note: str = ""):
         ax2.set_xscale("log")
         positive = [v for v in values if v > 0]
         ax2.set_xlim(min(positive) / 10, max(1.0, max(positive) * 10) if max(positive) > 0.1 else max(positive) * 10)
-    ax2.set_xlabel("probability per passage (fraction of averaging periods)")
+    ax2.set_xlabel("probability per passage [-] (fraction of averaging periods)")
     ax2.grid(True, axis="x", alpha=0.3)
     title = f"Crosswind risk: {result.climate.name}, line bearing {result.climate.line_bearing_deg:g}°"
     fig.suptitle(title + (f"\n{note}" if note else ""), fontsize=10, color="C3" if note else "black")
@@ -93,15 +110,15 @@ def plot_optimisation(keys, history, best, note: str = ""):
     axes[0].plot(index, best_so_far, "-", color="C3", label="best so far")
     axes[0].axhline(0.0, color="black", lw=0.8)
     axes[0].set_ylabel("smallest margin\nto reference [m/s]")
-    axes[0].legend(fontsize=8)
+    legend_below(axes[0], fontsize=8, ncol=2, grow=True)
     axes[0].grid(True, alpha=0.3)
     for i, key in enumerate(keys):
         ax = axes[1 + i]
         ax.plot(index, [h.values[i] for h in history], "o-", color="C2", ms=4)
         ax.axhline(best.values[i], color="C3", lw=0.8, ls="--")
-        ax.set_ylabel(key, fontsize=8)
+        ax.set_ylabel(f"{key}\n[{parameter_unit(key)}]", fontsize=8)
         ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("evaluation")
+    axes[-1].set_xlabel("evaluation number [-]")
     if note:
         axes[0].set_title(note, fontsize=9)
     fig.tight_layout()

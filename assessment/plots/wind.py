@@ -1,6 +1,8 @@
 """Plots of the unsteady-wind models and transient results, after the seed's Fig. 5, 6, 16 and 17.
 
-matplotlib is imported inside each function; each takes ``ax=None`` and returns the figure.
+matplotlib is imported inside each function; each takes ``ax=None`` and returns the figure. Every legend lies
+below its axes (``assessment.plots.legends.legend_below``), where it covers no curve; a figure made here grows
+with it.
 """
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ import math
 
 import numpy as np
 
+from assessment.plots.legends import legend_below
 from wind.units import kmh_to_ms, ms_to_kmh, rad_to_deg
 from wind.admittance import AdmittanceParameters, admittance_squared
 from wind.turbulence import TurbulenceParameters, cooper_spectrum
@@ -60,7 +63,7 @@ def plot_wind_spectra(mean_wind_speeds_ms=(10.0, 20.0, 30.0), train_speed_ms: fl
     ax.set_title(f"Cooper spectrum, v = {ms_to_kmh(train_speed_ms):.0f} km/h, "
                  f"β_w = {rad_to_deg(wind_angle_rad):.0f}°")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    legend_below(ax, grow=ax_given is None)
     _layout(fig, ax_given)
     return fig
 
@@ -97,7 +100,7 @@ def plot_admittance(parameters: dict | None = None, normalised_frequency=None,
     ax.set_ylabel("|X(f~)|² [-]")
     ax.set_title("aerodynamic admittance, eq. (7)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    legend_below(ax, grow=ax_given is None)
     _layout(fig, ax_given)
     return fig
 
@@ -122,7 +125,7 @@ def plot_wind_history(time_s, wind_speeds_ms, ax=None):
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("wind speed [m/s]")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    legend_below(ax, grow=ax_given is None)
     _layout(fig, ax_given)
     return fig
 
@@ -147,7 +150,11 @@ def plot_wheel_forces(time_s, wheel_forces_n: dict, filtered_unloading, limit: f
         Label of a wheel force -> line properties (colour, line style, ...) for that curve. [-]
     maximum : tuple, optional
         (time [s], value [-], text): the instant the result is read, marked on the unloading axis with a
-        vertical line, a dot and the text. [-]
+        vertical line and a dot, the text the dot's legend entry (nothing is written over the curves). [-]
+
+    Notes
+    -----
+    The legend (forces, unloading, limit, the marked instant) lies below the axes, in three columns.
     """
     ax_given = ax
     fig, ax = _axes(ax)
@@ -168,16 +175,10 @@ def plot_wheel_forces(time_s, wheel_forces_n: dict, filtered_unloading, limit: f
     if maximum is not None:
         t_max, value, text = maximum
         twin.axvline(t_max, color="red", linewidth=0.8, linestyle=":")
-        twin.plot([t_max], [value], "o", color="red", markersize=5)
-        t = np.asarray(time_s, dtype=float)
-        right = t_max > t[0] + 0.6 * np.ptp(t)
-        x_text = t_max + (-0.015 if right else 0.015) * np.ptp(t)
-        twin.annotate(text, (t_max, value), xytext=(x_text, 0.5), textcoords=("data", "axes fraction"),
-                      ha="right" if right else "left", va="center", fontsize="small", color="red",
-                      bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none", "alpha": 0.8})
+        twin.plot([t_max], [value], "o", color="red", markersize=5, label=" ".join(str(text).split()))
     lines = ax.get_legend_handles_labels()
     more = twin.get_legend_handles_labels()
-    ax.legend(lines[0] + more[0], lines[1] + more[1], loc="lower left", fontsize="small")
+    legend_below(ax, lines[0] + more[0], lines[1] + more[1], ncol=3, grow=ax_given is None)
     ax.grid(True, alpha=0.3)
     _layout(fig, ax_given)
     return fig

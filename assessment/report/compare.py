@@ -165,8 +165,8 @@ def build_comparison(folders, labels=None) -> str:
                   "without result", "minimum margin", "verdict"], rows, cls="num",
                  widths=(10, 13, 14, 8, 8, 8, 11, 6, 7, 10, 7))
 
-    curves = [CurveSet(lab, tuple(f.points), f.wind_speed_definition, f.references(), _ci_level(f))
-              for lab, f in zip(labels, folders, strict=True)]
+    curves = [CurveSet(lab, tuple(f.points), f.wind_speed_definition, f.references(), _ci_level(f),
+                       run_id=f.run.get("run_id", "")) for lab, f in zip(labels, folders, strict=True)]
     fig = figure(figure_png(plot_cwc_comparison(curves)), "The runs' characteristic wind curves with their reference "
                  "curves (confidence bands of the mean for stochastic runs).", "characteristic wind curves compared",
                  "fig-compare")

@@ -112,4 +112,4 @@ def test_time_history_figure_fits(tmp_path):
     fig = plot_case_file(path)
     assert_fits(fig)
     bottom = fig.axes[1]
-    assert len(bottom.get_legend().get_texts()) == 7   # four wheel forces, two unloadings, the limit
+    assert len(bottom.get_legend().get_texts()) == 8   # four wheel forces, two unloadings, the limit, the instant

@@ -99,7 +99,7 @@ def test_the_marked_instant_is_where_the_wind_model_reads_the_result(tmp_path):
     write_case(tmp_path / "steady.csv", n_wheelsets=4, runs=1)
     fig = plot_case_file(tmp_path / "steady.csv", scenario=steady)
     assert marker(fig)[0] == pytest.approx(30.0)           # the settled end, not the peak at 15 s
-    assert any("settled" in t.get_text() for t in fig.axes[2].texts)
+    assert any("settled" in t.get_text() for t in fig.axes[1].get_legend().get_texts())   # in the legend
 
 
 def test_the_instant_without_a_scenario_is_the_largest_value(tmp_path):
