@@ -57,10 +57,45 @@ def _shown(text):
     return repr(text if len(text) <= 60 else text[:57] + "...")
 
 
+def _did_you_mean(parser: argparse.ArgumentParser, message: str) -> str:
+    """`` (did you mean --speeds-kmh?)`` for argparse's error ``message`` about a mistyped option (unrecognized or
+    ambiguous) or an invalid choice: the nearest option strings of ``parser`` or choices of the option
+    (``difflib``'s closeness, 0.6 or more; several when they are equally close); '' when none is near."""
+    import ast
+    import re
+
+    def nearest(word: str, candidates) -> list[str]:
+        scores = {c: difflib.SequenceMatcher(None, word, c).ratio() for c in dict.fromkeys(candidates)}
+        best = max(scores.values(), default=0.0)
+        return [c for c, score in scores.items() if score >= max(best, 0.6)]
+
+    options = [o for o in parser._option_string_actions if o.startswith("--")]
+    hints = []
+    if match := re.match(r"unrecognized arguments: (.*)", message, re.S):
+        typed = [token.split("=", 1)[0] for token in match.group(1).split() if token.startswith("--")]
+        pairs = [(word, " or ".join(near)) for word in typed if (near := nearest(word, options))]
+        hints = [near if len(pairs) == 1 else f"{near} for {word}" for word, near in pairs]
+    elif match := re.match(r"ambiguous option: (-[^=\s]*)\S* could match (.*)", message, re.S):
+        hints = [" or ".join(nearest(match.group(1), [c.strip() for c in match.group(2).split(",")]))]
+    elif match := re.match(r"argument (\S+): invalid choice: (.*?) \(choose from", message, re.S):
+        action = next((parser._option_string_actions[name] for name in match.group(1).split("/")
+                       if name in parser._option_string_actions), None)
+        if action is None:      # a positional argument: argparse names it by its metavar or dest
+            action = next((a for a in parser._actions if match.group(1) in (a.metavar, a.dest)), None)
+        try:
+            value = str(ast.literal_eval(match.group(2)))
+        except (ValueError, SyntaxError):
+            value = match.group(2)
+        if action is not None and action.choices:
+            hints = [" or ".join(repr(c) for c in nearest(value, [str(c) for c in action.choices]))]
+    hints = [h for h in hints if h]
+    return f" (did you mean {', '.join(hints)}?)" if hints else ""
+
+
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # exit code 2 with our wording
+    def error(self, message):  # exit code 2 with our wording, and the nearest option or choice to a mistyped one
         self.print_usage(sys.stderr)
-        print(f"{self.prog}: input error: {message}", file=sys.stderr)
+        print(f"{self.prog}: input error: {message}{_did_you_mean(self, message)}", file=sys.stderr)
         raise SystemExit(ExitCode.INPUT)
 
 
@@ -452,7 +487,7 @@ def _executor(args):
         raise SweepInputError("--jobs sets local worker processes; with --executor dask give --dask-workers N "
                               "or the cluster of --scheduler")
     from assessment.dask_executor import DaskExecutor
-    return DaskExecutor(scheduler=args.scheduler, n_workers=args.dask_workers)
+    return DaskExecutor(scheduler=args.scheduler, n_workers=args.dask_workers, quiet=args.quiet, debug=args.debug)
 
 
 def run_cwc(args, state=None):
@@ -649,6 +684,8 @@ def run_optimise(args):
     best = ", ".join(f"{b.parameter.key} = {v:.6g}" for b, v in zip(result.bounds, result.best.values, strict=True))
     print(f"best: {best}; smallest margin {result.best.margin_ms:.3f} m/s at {result.best.critical_point} "
           f"({len(result.history)} evaluations, {result.method}: {result.message})")
+    for at_bound in result.at_bounds:      # the search ended on a bound: widen it, if the design allows
+        print(at_bound.message())
     return ExitCode.OK
 
 

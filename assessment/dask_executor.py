@@ -26,6 +26,9 @@ What a run means does not change (docs/production-runs.md, "Dask"):
   cancelled and its worker restarted through its nanny (a running task cannot be stopped otherwise).
 * **Ctrl-C** cancels every future; a cluster the run started is closed (its workers end), on an
   existing cluster points already running finish on their workers and their results are dropped.
+* **Dask's own log** (:func:`dask_log_level`): warnings and errors of the scheduler, nannies and
+  workers, not their INFO lines about connections and start-up; only errors with ``quiet``, everything
+  with ``debug``.
 """
 from __future__ import annotations
 
@@ -63,6 +66,7 @@ _TOOL_PACKAGES = ("assessment", "vehicles", "wind")
 _REFUSED = "refused"
 _PLUGIN_NAME = "crosswind-cwc-local-worker"
 _RESTART_TIMEOUT_S = 60.0
+_DASK_LOGGER = "distributed"
 _environment: dict | None = None
 
 
@@ -246,7 +250,28 @@ def _worker_plugin():
 # submitting side
 
 
-def local_cluster(n_workers: int, worker_retries: int = DEFAULT_WORKER_RETRIES):
+def dask_log_level(quiet: bool = False, debug: bool = False) -> int:
+    """Level of Dask's ``distributed`` loggers during a run: ``logging.INFO`` with ``debug`` (Dask's own
+    default, which reports every connection, worker start and plugin), ``logging.ERROR`` with ``quiet``,
+    else ``logging.WARNING``."""
+    return logging.INFO if debug else logging.ERROR if quiet else logging.WARNING
+
+
+@contextlib.contextmanager
+def _dask_logging(level: int) -> Iterator[None]:
+    """The ``distributed`` logger of this process at ``level`` (the scheduler and the nannies of a
+    LocalCluster log here); on exit its previous level again, unless it was set meanwhile."""
+    logger = logging.getLogger(_DASK_LOGGER)
+    before = logger.level
+    logger.setLevel(level)
+    try:
+        yield
+    finally:
+        if logger.level == level:
+            logger.setLevel(before)
+
+
+def local_cluster(n_workers: int, worker_retries: int = DEFAULT_WORKER_RETRIES, log_level: int = logging.ERROR):
     """A Dask ``LocalCluster`` set up the way the sweep needs it, on 127.0.0.1 only.
 
     One single-threaded worker process per point in flight (Exudyn gains nothing from threads),
@@ -263,6 +288,9 @@ def local_cluster(n_workers: int, worker_retries: int = DEFAULT_WORKER_RETRIES):
         Worker processes. [-]
     worker_retries : int
         Scheduler's ``allowed-failures``. [-]
+    log_level : int
+        Least level of the worker processes' Dask log lines (Dask's ``silence_logs``; the scheduler and
+        nannies log in this process: :class:`DaskExecutor` sets that level). [-]
 
     Returns
     -------
@@ -275,7 +303,7 @@ def local_cluster(n_workers: int, worker_retries: int = DEFAULT_WORKER_RETRIES):
         cluster = distributed.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                            host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                            scheduler_kwargs={"allowed_failures": worker_retries},
-                                           silence_logs=logging.ERROR)
+                                           silence_logs=log_level)
     try:
         with distributed.Client(cluster, set_as_default=False) as client:
             client.register_plugin(_worker_plugin(), name=_PLUGIN_NAME)
@@ -300,6 +328,11 @@ class DaskExecutor(SweepExecutor):
         Retries after worker deaths on the LocalCluster (:data:`DEFAULT_WORKER_RETRIES`). [-]
     connect_timeout_s : float
         How long to try to reach ``scheduler``. [s]
+    quiet : bool
+        Dask logs errors only (the run's ``--quiet``). [-]
+    debug : bool
+        Dask logs everything, its INFO lines too (the run's ``--debug``); else warnings and errors
+        (:func:`dask_log_level`). [-]
 
     Raises
     ------
@@ -311,7 +344,8 @@ class DaskExecutor(SweepExecutor):
     name = "dask"
 
     def __init__(self, scheduler: str | None = None, n_workers: int | None = None, *,
-                 worker_retries: int = DEFAULT_WORKER_RETRIES, connect_timeout_s: float = 30.0):
+                 worker_retries: int = DEFAULT_WORKER_RETRIES, connect_timeout_s: float = 30.0,
+                 quiet: bool = False, debug: bool = False):
         require_distributed()
         if scheduler is not None and n_workers is not None:
             raise SweepInputError("--scheduler (an existing Dask cluster) and --dask-workers (a local "
@@ -321,6 +355,7 @@ class DaskExecutor(SweepExecutor):
                 raise SweepInputError(f"{what} {value!r}: expected an integer >= {least}")
         self.scheduler, self.n_workers = scheduler, n_workers
         self.worker_retries, self.connect_timeout_s = worker_retries, connect_timeout_s
+        self.log_level = dask_log_level(quiet, debug)
 
     def describe(self, n_todo: int) -> str:
         """Which cluster, for the log."""
@@ -349,9 +384,11 @@ class DaskExecutor(SweepExecutor):
         """
         distributed = require_distributed()
         cluster = None
-        try:
+        with contextlib.ExitStack() as stack:
+            stack.enter_context(_dask_logging(self.log_level))
             if self.scheduler is None:
-                cluster = local_cluster(self.n_workers or available_cpus(), self.worker_retries)
+                cluster = local_cluster(self.n_workers or available_cpus(), self.worker_retries, self.log_level)
+                stack.callback(cluster.close)
                 log.info("Dask LocalCluster of the run: scheduler %s, dashboard %s",
                          cluster.scheduler_address, cluster.dashboard_link)
             try:
@@ -364,15 +401,12 @@ class DaskExecutor(SweepExecutor):
                 yield client
             except KeyboardInterrupt:
                 # the teardown of an interrupted run's cluster logs the comms it cuts (with tracebacks): the run
-                # has said what it stopped, so Dask's own loggers stay quiet from here
+                # has said what it stopped, so Dask's own loggers stay quiet from here (not restored on exit)
                 for name in ("distributed", "tornado"):
                     logging.getLogger(name).setLevel(logging.CRITICAL)
                 raise
             finally:
                 client.close()
-        finally:
-            if cluster is not None:
-                cluster.close()
 
     def run(self, run: SweepRun, todo: list[int], evaluate: Callable) -> None:
         """Check the workers, submit every point, record each outcome as its future completes."""

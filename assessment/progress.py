@@ -5,15 +5,24 @@ terminal control codes::
 
     progress: 7/16 points (43.8 %), 1 failed, 2 from store, elapsed 0:00:12, remaining ~0:00:15
 
+On a terminal a line comes at most once per ``interval_s`` (1 s), finished point or not. On a stream
+that is not a terminal (a log file, CI) a line comes when a point finishes and, while none does, at
+most once per :data:`LOG_INTERVAL_S` (30 s), so a log of a long run is not filled with lines that only
+say the time.
+
 This is user-interface output that the CLI asks for (``--quiet`` gives ``quiet=True``), so it is
-written to a stream rather than logged. Cost per :meth:`Progress.update` without a line: one clock
-read and a comparison.
+written to a stream rather than logged. Cost per :meth:`Progress.update` without a line (on a
+terminal, or before ``delay_s``): one clock read and a comparison.
 """
 from __future__ import annotations
 
 import sys
 import time
 from typing import Callable, TextIO
+
+LOG_INTERVAL_S = 30.0
+"""Least time between two lines that report no finished point (intermediate lines: a long point is
+running), on a stream that is not a terminal. [s]"""
 
 
 def format_duration(seconds: float) -> str:
@@ -34,11 +43,16 @@ class Progress:
     stream : TextIO or None
         Where lines go; None means ``sys.stderr`` at the time of writing. [-]
     interval_s : float
-        Minimum time between two lines. [s]
+        Minimum time between two lines on a terminal. [s]
     delay_s : float
         No line before this much time has passed, so short runs stay silent. [s]
     clock : callable
         Monotonic clock returning seconds (injected by tests). [s]
+    log_interval_s : float
+        Not a terminal: minimum time between two intermediate lines (a line for every finished point
+        comes regardless). [s]
+    tty : bool or None
+        Whether the stream is a terminal; None asks the stream (``isatty()``) when the run starts. [-]
 
     Notes
     -----
@@ -48,12 +62,17 @@ class Progress:
     """
 
     def __init__(self, quiet: bool = False, stream: TextIO | None = None, interval_s: float = 1.0,
-                 delay_s: float = 3.0, clock: Callable[[], float] = time.monotonic):
+                 delay_s: float = 3.0, clock: Callable[[], float] = time.monotonic, *,
+                 log_interval_s: float = LOG_INTERVAL_S, tty: bool | None = None):
         self.quiet = quiet
         self.stream = stream
         self.interval_s = interval_s
         self.delay_s = delay_s
         self.clock = clock
+        self.log_interval_s = log_interval_s
+        self.tty = tty
+        self._on_tty = True
+        self._last_counts: tuple | None = None
         self.total = 0
         self.done = 0
         self.failed = 0
@@ -68,15 +87,26 @@ class Progress:
         self.done = reused
         self.failed = reused_failed
         self.reused = reused
+        self._on_tty = self.tty if self.tty is not None else _isatty(
+            self.stream if self.stream is not None else sys.stderr)
         self._t0 = self.clock()
         self._next_line_at = self._t0 + self.delay_s
 
     def update(self, ok: bool) -> None:
-        """Count one finished point (``ok=False`` for a failed one) and maybe write a line."""
+        """Count one finished point (``ok=False`` for a failed one) and maybe write a line.
+
+        On a terminal a line is written if one is due (:meth:`tick`); otherwise for every finished
+        point once the run is past ``delay_s``."""
         self.done += 1
         if not ok:
             self.failed += 1
-        self.tick()
+        if self._on_tty or self.quiet:
+            self.tick()
+            return
+        now = self.clock()
+        if now >= self._t0 + self.delay_s:
+            self._write(self.line(now))
+            self._next_line_at = now + self.log_interval_s
 
     def tick(self) -> None:
         """Write a line if one is due (called by the sweep while it waits, so long points show life)."""
@@ -85,11 +115,12 @@ class Progress:
         now = self.clock()
         if now >= self._next_line_at:
             self._write(self.line(now))
-            self._next_line_at = now + self.interval_s
+            self._next_line_at = now + (self.interval_s if self._on_tty else self.log_interval_s)
 
     def close(self) -> None:
-        """Write a final line, if the run was long enough to have written any line."""
-        if not self.quiet and self.lines_written:
+        """Write a final line, if the run was long enough to have written any line and the last line
+        written does not already give the final counts."""
+        if not self.quiet and self.lines_written and self._last_counts != self._counts():
             self._write(self.line(self.clock()))
 
     def line(self, now: float) -> str:
@@ -111,8 +142,20 @@ class Progress:
             parts.append("remaining unknown")
         return ", ".join(parts)
 
+    def _counts(self) -> tuple:
+        return self.total, self.done, self.failed
+
     def _write(self, text: str) -> None:
         stream = self.stream if self.stream is not None else sys.stderr
         stream.write(text + "\n")
         stream.flush()
         self.lines_written += 1
+        self._last_counts = self._counts()
+
+
+def _isatty(stream) -> bool:
+    """Whether ``stream`` is a terminal (False for a closed stream or one without ``isatty``)."""
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, OSError, ValueError):
+        return False

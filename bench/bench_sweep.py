@@ -110,7 +110,7 @@ def timed_run(points, evaluate, jobs, with_store):
     """One sweep: (wall time [s], engine's store+progress time / wall [-], foreign load [CPUs])."""
     with tempfile.TemporaryDirectory() as tmp, open(os.devnull, "w") as devnull:
         store = prepare(Path(tmp) / "out") if with_store else None
-        progress = Progress(stream=devnull, delay_s=0.0, interval_s=1.0) if with_store else None
+        progress = Progress(stream=devnull, delay_s=0.0, interval_s=1.0, tty=True) if with_store else None
         with Meter() as meter:
             result = run_sweep(points, evaluate, jobs=jobs, store=store, progress=progress)
     if result.n_failed:
@@ -149,7 +149,7 @@ def unit_costs(n_records=200, n_updates=100_000):
         for record in records:
             store.write(record)
         write_ms = (time.perf_counter() - t0) / n_records * 1e3
-        progress = Progress(stream=devnull, delay_s=0.0, interval_s=1.0)
+        progress = Progress(stream=devnull, delay_s=0.0, interval_s=1.0, tty=True)
         progress.start(n_updates)
         t0 = time.perf_counter()
         for _ in range(n_updates):

@@ -198,3 +198,30 @@ def test_contact_geometry_creates_its_output_folder(tmp_path):
     refused = tmp_path / "other" / "g.csv"
     assert run_cwc.main(["contact-geometry", "--y-mm", "99", "--no-plot", "--out", str(refused)]) == 2
     assert not refused.parent.exists()                   # a refused input leaves no folder behind
+
+
+@pytest.mark.parametrize("argv, said", [
+    (["--speed-kmh", "200"], "unrecognized arguments: --speed-kmh 200 (did you mean --speeds-kmh?)"),
+    (["--speed-kmh=200", "--aqq", "0"],
+     "unrecognized arguments: --speed-kmh=200 --aqq 0 (did you mean --speeds-kmh for --speed-kmh, --aq for --aqq?)"),
+    (["--quite"], "unrecognized arguments: --quite (did you mean --quiet?)"),
+    (["--model", "five-mass"], "(did you mean 'five_mass'?)"),
+    (["--executor", "Dask"], "(did you mean 'dask'?)"),
+    (["--re", "x"], "(did you mean --resume or --report?)"),     # argparse lists the 4 options of --re
+    (["contact-geometry", "--rail-gauge-side", "y"], "(did you mean '-y' or '+y'?)"),
+    (["optimise", "--param", "mechanics.car_body.mass=4e4:5e4", "--out", "x", "--max-evaluation=3", "--xatol", "1",
+      "--no-plots"], "unrecognized arguments: --no-plots (did you mean --no-plot?)"),
+])
+def test_a_mistyped_option_or_choice_is_named_with_the_nearest_one(argv, said, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)       # nothing may be written, wherever the mistyped run would have
+    assert run_cwc.main(argv) == 2
+    err = capsys.readouterr().err
+    line = err.strip().splitlines()[-1]
+    assert ": input error: " in line and line.endswith(said), err
+    assert line.count("(did you mean") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_option_nothing_is_near_gets_no_guess(capsys):
+    assert run_cwc.main(["--xyzzy"]) == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1].endswith(": input error: unrecognized arguments: --xyzzy")

@@ -11,6 +11,9 @@ train speed). m is maximised within bounds by a bounded method of ``scipy.optimi
 both methods need no gradient and cope with them. Every evaluation of m is a full CWC of the scenario's
 points (``assessment.evaluation.evaluate_point``), each u_cr to the search tolerance, so m is resolved to
 about that tolerance and the parameter tolerance ``xatol`` should not ask for more (docs/studies.md).
+
+A best value within ``xatol`` of its lower or upper bound is reported (:class:`StoppedAtBound`): the
+search stopped at the bound, and the optimum without it may lie beyond.
 """
 from __future__ import annotations
 
@@ -59,12 +62,39 @@ class Evaluation:
 
 
 @dataclass(frozen=True)
+class StoppedAtBound:
+    """The best value of a parameter lies at (within ``xatol`` of) one of its bounds."""
+
+    key: str
+    side: str
+    """``"lower"`` or ``"upper"``."""
+    bound: float
+    """The bound's value (absolute)."""
+
+    def message(self) -> str:
+        return f"stopped at the {self.side} bound {self.bound:g} of {self.key}: the optimum may lie beyond it"
+
+
+@dataclass(frozen=True)
 class OptimisationResult:
     bounds: tuple
     history: tuple
     best: Evaluation
     method: str
     message: str
+    at_bounds: tuple = ()
+    """:class:`StoppedAtBound` of each parameter whose best value lies at a bound, in the order of ``bounds``."""
+
+
+def stopped_at_bounds(bounds: list[Bound], values, xatol: list[float]) -> tuple[StoppedAtBound, ...]:
+    """The parameters whose value lies within its ``xatol`` of its lower or upper bound (the nearer one)."""
+    out = []
+    for b, value, tol in zip(bounds, values, xatol, strict=True):
+        below, above = value - b.low, b.high - value
+        if min(below, above) <= tol:
+            side, bound = ("lower", b.low) if below <= above else ("upper", b.high)
+            out.append(StoppedAtBound(b.parameter.key, side, bound))
+    return tuple(out)
 
 
 def maximise(objective: Callable[[np.ndarray], tuple[float, str]], bounds: list[tuple[float, float]],
@@ -168,13 +198,14 @@ def optimise(inputs, bounds: list[Bound], xatol_rel: float = 1e-3, max_evaluatio
             variant = perturbed(variant, b.parameter, value / p0)
         return smallest_margin(variant, points)
 
-    history, method, message = maximise(objective, [(b.low, b.high) for b in bounds],
-                                        [xatol_rel * (b.high - b.low) for b in bounds], max_evaluations)
+    xatol = [xatol_rel * (b.high - b.low) for b in bounds]
+    history, method, message = maximise(objective, [(b.low, b.high) for b in bounds], xatol, max_evaluations)
     finite = [h for h in history if math.isfinite(h.margin_ms)]
     if not finite:
         raise InputError("no evaluation gave a valid margin (every u_cr failed?)", "command line", "--param")
     best = max(finite, key=lambda h: h.margin_ms)
-    return OptimisationResult(tuple(bounds), tuple(history), best, method, message)
+    return OptimisationResult(tuple(bounds), tuple(history), best, method, message,
+                              stopped_at_bounds(bounds, best.values, xatol))
 
 
 def write_optimisation(out: str | Path, result: OptimisationResult, note: str = "", plot: bool = True) -> list[Path]:
@@ -193,7 +224,9 @@ def write_optimisation(out: str | Path, result: OptimisationResult, note: str = 
               "message": result.message, "evaluations": len(result.history),
               "bounds": {b.parameter.key: [b.low, b.high] for b in result.bounds},
               "best": {"values": dict(zip(keys, result.best.values, strict=True)),
-                       "smallest_margin_ms": result.best.margin_ms, "critical_point": result.best.critical_point}}
+                       "smallest_margin_ms": result.best.margin_ms, "critical_point": result.best.critical_point},
+              "stopped_at_bounds": [{"parameter": a.key, "side": a.side, "bound": a.bound, "message": a.message()}
+                                    for a in result.at_bounds]}
     write_text_atomic(files[1], json.dumps(record, indent=2) + "\n")
     if plot:
         from assessment.plots.studies import plot_optimisation

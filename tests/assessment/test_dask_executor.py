@@ -1,10 +1,13 @@
 """The sweep engine on Dask: the local engine's records, worker deaths, timeouts, the version guard."""
 import io
+import logging
 import os
 import signal
+import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -16,7 +19,7 @@ from tests.assessment.sweep_dummies import make_points, polynomial, records_csv
 distributed = pytest.importorskip("distributed")
 
 from assessment.dask_executor import (DaskExecutor, WorkerEnvironmentError, _task,  # noqa: E402
-                                      environment_differences, worker_environment)
+                                      dask_log_level, environment_differences, worker_environment)
 
 
 def _expected_y(point):
@@ -169,6 +172,18 @@ def test_contradicting_executor_options_are_input_errors(args, match, tmp_path, 
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.parametrize("quiet, debug, level", [(True, False, logging.ERROR), (False, False, logging.WARNING),
+                                                 (False, True, logging.INFO), (True, True, logging.INFO)])
+def test_dask_logs_at_the_level_of_the_run_while_the_run_is_connected(dask_cluster, quiet, debug, level):
+    assert dask_log_level(quiet, debug) == level
+    logger = logging.getLogger("distributed")
+    before = logger.level
+    executor = DaskExecutor(scheduler=dask_cluster.scheduler_address, quiet=quiet, debug=debug)
+    with executor.client():
+        assert logger.level == level
+    assert logger.level == before
+
+
 def test_the_store_of_a_dask_run_resumes_locally_and_the_other_way(dask_cluster, tmp_path):
     points = make_points(6)
     reference = run_sweep(points, polynomial, jobs=2)
@@ -205,6 +220,25 @@ def _killed_mid_run(out, n, sleep_s, *executor):
     ids = store.record_ids()
     assert 4 <= len(ids) < n
     return ids
+
+
+@pytest.mark.parametrize("quiet", [True, False])
+def test_a_run_on_its_own_local_cluster_keeps_dask_s_info_lines_off_stderr(tmp_path, quiet):
+    """The CLI on a LocalCluster of 1 worker, one steady five-mass point (about 4 s): with --quiet stderr
+    is empty (it had about 35 INFO lines of the scheduler, nanny and worker), without only what is not
+    Dask's INFO chatter remains."""
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "EXUDYN_SUPPRESS_UI_WINDOW_OPEN": "1", "MPLBACKEND": "Agg"}
+    proc = subprocess.run([sys.executable, str(root / "run_cwc.py"), "--executor", "dask", "--dask-workers", "1",
+                           "--speeds-kmh", "200", "--aq", "0", "--no-plot", "--out", str(tmp_path / "o")]
+                          + (["--quiet"] if quiet else []),
+                          cwd=root, env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (tmp_path / "o" / "cwc.csv").is_file()
+    if quiet:
+        assert proc.stderr == ""
+    else:
+        assert "INFO" not in proc.stderr and "distributed." not in proc.stderr, proc.stderr[-3000:]
 
 
 @needs_proc

@@ -1,10 +1,10 @@
-"""Progress lines: content, throttling, silence for short runs and with quiet=True."""
+"""Progress lines: content, throttling (terminal and log), silence for short runs and with quiet=True."""
 import io
 import re
 
 import pytest
 
-from assessment.progress import Progress, format_duration
+from assessment.progress import LOG_INTERVAL_S, Progress, format_duration
 from assessment.sweep import run_sweep
 from tests.assessment.sweep_dummies import make_points, polynomial
 
@@ -17,9 +17,19 @@ class FakeClock:
         return self.t
 
 
-def _progress(**kw):
-    clock, stream = FakeClock(), io.StringIO()
+class TerminalStream(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def _progress(tty_stream=False, **kw):
+    clock, stream = FakeClock(), TerminalStream() if tty_stream else io.StringIO()
     return Progress(stream=stream, clock=clock, **kw), clock, stream
+
+
+def _elapsed_s(line):
+    h, m, s = re.search(r"elapsed (\d+):(\d\d):(\d\d)", line).groups()
+    return 3600 * int(h) + 60 * int(m) + int(s)
 
 
 @pytest.mark.parametrize("seconds, text", [(0, "0:00:00"), (59.4, "0:00:59"), (61, "0:01:01"),
@@ -49,8 +59,8 @@ def test_points_from_the_store_take_no_time_in_the_estimate():
                                                   "6 from store, elapsed 0:00:05, remaining ~0:00:15")
 
 
-def test_lines_are_throttled_to_one_per_interval():
-    prog, clock, stream = _progress(delay_s=0.0, interval_s=1.0)
+def test_lines_on_a_terminal_are_throttled_to_one_per_interval():
+    prog, clock, stream = _progress(tty_stream=True, delay_s=0.0, interval_s=1.0)
     prog.start(1000)
     for _ in range(1000):  # 1000 points in 5 s: at most one line per second -> 5 or 6 lines
         clock.t += 0.005
@@ -104,3 +114,70 @@ def test_sweep_drives_the_progress():
               progress=Progress(stream=stream, delay_s=0.0, interval_s=0.0))
     last = stream.getvalue().splitlines()[-1]
     assert last.startswith("progress: 4/4 points (100.0 %), 1 failed, elapsed")
+
+
+def test_a_log_gets_a_line_per_finished_point_and_intermediate_lines_at_most_every_30_s():
+    """Not a terminal (a log file, CI): the sweep ticks every second while points of 25-70 s run; a line
+    comes for each finished point, and between them at most one per LOG_INTERVAL_S."""
+    assert LOG_INTERVAL_S == 30.0
+    prog, clock, stream = _progress(delay_s=3.0, interval_s=1.0)     # io.StringIO: not a terminal
+    prog.start(4)
+    finish_at = {25: True, 95: False, 100: True, 170: True}
+    for _ in range(170):
+        clock.t += 1.0
+        elapsed = round(clock.t - 100.0)
+        if elapsed in finish_at:
+            prog.update(finish_at[elapsed])
+        else:
+            prog.tick()
+    prog.close()
+    lines = stream.getvalue().splitlines()
+    # hand timeline: 3 (delay over, 0 done), 25 (point), 55, 85 (30 s apart), 95, 100 (points),
+    # 130, 160 (intermediate), 170 (point, the final counts: close() adds nothing)
+    assert [_elapsed_s(line) for line in lines] == [3, 25, 55, 85, 95, 100, 130, 160, 170]
+    assert [line.split(" points")[0] for line in lines] == [
+        "progress: 0/4", "progress: 1/4", "progress: 1/4", "progress: 1/4", "progress: 2/4", "progress: 3/4",
+        "progress: 3/4", "progress: 3/4", "progress: 4/4"]
+    assert lines[-1].startswith("progress: 4/4 points (100.0 %), 1 failed")
+
+
+def test_a_log_gets_every_finished_point_however_quick():
+    prog, clock, stream = _progress(delay_s=0.0, interval_s=1.0)
+    prog.start(50)
+    for _ in range(50):
+        clock.t += 0.01
+        prog.update(True)
+    prog.close()
+    lines = stream.getvalue().splitlines()
+    assert [int(line.split()[1].split("/")[0]) for line in lines] == list(range(1, 51))
+
+
+def test_a_terminal_gets_intermediate_lines_every_interval():
+    prog, clock, stream = _progress(tty_stream=True, delay_s=3.0, interval_s=1.0)
+    prog.start(2)
+    for _ in range(10):
+        clock.t += 1.0
+        prog.tick()
+    assert [_elapsed_s(line) for line in stream.getvalue().splitlines()] == [3, 4, 5, 6, 7, 8, 9, 10]
+
+
+@pytest.mark.parametrize("tty, expected", [(True, [3, 4, 5, 6, 7, 8, 9, 10]), (False, [3])])
+def test_tty_given_explicitly_overrides_the_stream(tty, expected):
+    prog, clock, stream = _progress(delay_s=3.0, interval_s=1.0, tty=tty)     # io.StringIO: not a terminal
+    prog.start(2)
+    for _ in range(10):
+        clock.t += 1.0
+        prog.tick()
+    assert [_elapsed_s(line) for line in stream.getvalue().splitlines()] == expected
+
+
+def test_the_default_stream_is_asked_whether_it_is_a_terminal(monkeypatch):
+    clock = FakeClock()
+    for stream, expected in ((TerminalStream(), 8), (io.StringIO(), 1)):
+        monkeypatch.setattr("sys.stderr", stream)
+        prog = Progress(clock=clock, delay_s=3.0, interval_s=1.0)   # stream None: sys.stderr when it starts
+        prog.start(2)
+        for _ in range(10):
+            clock.t += 1.0
+            prog.tick()
+        assert len(stream.getvalue().splitlines()) == expected
