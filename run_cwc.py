@@ -52,6 +52,37 @@ MAX_JOBS = 1024
 """Most worker processes --jobs may ask for."""
 
 
+def _prog() -> str:
+    """The program's name as it was started: ``run-cwc`` (the installed command) or ``run_cwc.py``."""
+    return "run-cwc" if Path(sys.argv[0]).name == "run-cwc" else "run_cwc.py"
+
+
+def _doc(page: str) -> str:
+    """Where a documentation page is on this installation (``assessment.resources.doc``)."""
+    from assessment.resources import doc
+    return doc(page)
+
+
+def _input(kind: str):
+    """An input file option that also takes the name of a shipped input (``assessment.resources.shipped_input``):
+    an existing file is taken as it is; a shipped name gives the shipped file; anything else is refused,
+    naming the shipped ones."""
+    from assessment.resources import INPUT_KINDS, shipped_input, shipped_inputs
+
+    def parse(text):
+        path = _path(text)
+        if path.exists():
+            return path
+        shipped = shipped_input(kind, text)
+        if shipped is not None:
+            return shipped
+        names = ", ".join(shipped_inputs(kind)) or "none"
+        raise argparse.ArgumentTypeError(f"no file {_shown(text)}, and no shipped {INPUT_KINDS[kind]} of that name "
+                                         f"(shipped: {names}; `{_prog()} copy-inputs --list` lists them all)")
+    parse.__name__ = f"{INPUT_KINDS[kind]} file"   # argparse names the type in its messages
+    return parse
+
+
 def _shown(text):
     """An option's text for an error message, shortened."""
     return repr(text if len(text) <= 60 else text[:57] + "...")
@@ -92,7 +123,26 @@ def _did_you_mean(parser: argparse.ArgumentParser, message: str) -> str:
     return f" (did you mean {', '.join(hints)}?)" if hints else ""
 
 
+class _Formatter(argparse.HelpFormatter):
+    """argparse's help layout, but a line never breaks inside a word or at its hyphens: a file path or an option
+    in the help stays whole, to be copied."""
+
+    def _split_lines(self, text, width):
+        import textwrap
+        return textwrap.wrap(self._whitespace_matcher.sub(" ", text).strip(), width, break_on_hyphens=False,
+                             break_long_words=False)
+
+    def _fill_text(self, text, width, indent):
+        import textwrap
+        return textwrap.fill(self._whitespace_matcher.sub(" ", text).strip(), width, initial_indent=indent,
+                             subsequent_indent=indent, break_on_hyphens=False, break_long_words=False)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # exit code 2 with our wording, and the nearest option or choice to a mistyped one
         self.print_usage(sys.stderr)
         print(f"{self.prog}: input error: {message}{_did_you_mean(self, message)}", file=sys.stderr)
@@ -170,18 +220,30 @@ def _seconds(text):
     return value
 
 
+def _file_options(p) -> None:
+    """--vehicle, --aero, --scenario: a file, or the name of a shipped one."""
+    from assessment.resources import shipped_inputs
+    p.add_argument("--vehicle", type=_input("vehicles"), help="vehicle YAML file, or a shipped vehicle's name ("
+                   + ", ".join(shipped_inputs("vehicles")) + "; default: ice3_intermediate, an ICE 3-like coach)")
+    p.add_argument("--aero", type=_input("aero"), help="aerodynamic coefficient YAML, or a shipped one's name "
+                   "(overrides the vehicle's)")
+    p.add_argument("--scenario", type=_input("scenarios"), help="scenario YAML file, or a shipped scenario's name "
+                   "(default: default, the steady-wind scenario)")
+
+
 def _input_options(p, method: bool = True, aq_help: str = "a_q values [m/s^2], e.g. '0,0.5,1'") -> None:
     """The options that choose a run's inputs, shared by the main command and the studies."""
     from vehicles.contract import METHODS
     from vehicles.registry import MODELS
-    p.add_argument("--vehicle", type=_path, help="vehicle YAML file (default: the shipped ICE 3-like coach)")
-    p.add_argument("--aero", type=_path, help="aerodynamic coefficient YAML (overrides the vehicle's)")
-    p.add_argument("--scenario", type=_path, help="scenario YAML file (default: the shipped steady-wind scenario)")
+    _file_options(p)
     p.add_argument("--model", choices=sorted(MODELS), help="vehicle model (default: the scenario's)")
     if method:
         p.add_argument("--method", choices=METHODS, help="solution path (default: the scenario's)")
     p.add_argument("--speeds-kmh", type=_floats, help="train speeds, '120,200,300' or '120:400:20'")
     p.add_argument("--aq", type=_floats, help=aq_help)
+    p.add_argument("--strict", action="store_true",
+                   help="refuse vehicle data outside its plausibility envelope (default: a warning; "
+                        + _doc("vehicles.md") + ")")
 
 
 def _version_text() -> str:
@@ -192,15 +254,15 @@ def _version_text() -> str:
         exudyn = version("exudyn")
     except PackageNotFoundError:
         exudyn = "not installed"
-    return f"run_cwc.py {TOOL_VERSION} (exudyn {exudyn})"
+    return f"{_prog()} {TOOL_VERSION} (exudyn {exudyn})"
 
 
 def build_parser():
     """The main command's options."""
     from assessment.sweep import DEFAULT_START_METHOD, START_METHODS
     from assessment.wind_models import WIND_MODELS
-    p = _Parser(prog="run_cwc.py", description=__doc__.split("\n\n")[0],
-                epilog="subcommands (run_cwc.py NAME --help): " + ", ".join(SUBCOMMANDS))
+    p = _Parser(prog=_prog(), description=__doc__.split("\n\n")[0],
+                epilog=f"subcommands ({_prog()} NAME --help): " + ", ".join(SUBCOMMANDS))
     _input_options(p)
     p.add_argument("--version", action="version", version=_version_text(),
                    help="print the tool's version (and Exudyn's) and exit")
@@ -216,10 +278,12 @@ def build_parser():
     p.add_argument("--jobs", type=_jobs, help=f"worker processes, at most {MAX_JOBS} (default: the number of "
                    "cores; 1 for the static steady path)")
     p.add_argument("--start-method", choices=START_METHODS, default=DEFAULT_START_METHOD,
-                   help=f"how worker processes start (default {DEFAULT_START_METHOD}; see docs/production-runs.md)")
+                   help=f"how worker processes start (default {DEFAULT_START_METHOD}; see "
+                        + _doc("production-runs.md") + ")")
     p.add_argument("--executor", choices=("local", "dask"), default="local",
                    help="where the points are computed: local worker processes (default) or a Dask cluster "
-                        "(needs the extra: pip install \".[dask]\"; see docs/production-runs.md)")
+                        "(needs the extra: pip install \"crosswind-cwc[dask]\"; see "
+                        + _doc("production-runs.md") + ")")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="--executor dask: address of a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--dask-workers", type=_positive_int, metavar="N",
@@ -230,12 +294,13 @@ def build_parser():
                         "points go on; recomputed by --resume); runs points in worker processes")
     p.add_argument("--resume", action="store_true", help="continue the run stored in --out")
     p.add_argument("--force", action="store_true", help="delete the results stored in --out and start again")
-    p.add_argument("--reference", type=_path, action="append", help="reference curve YAML (repeatable; "
-                   "replaces the scenario's reference_curves)")
+    p.add_argument("--reference", type=_input("reference_curves"), action="append", help="reference curve YAML, "
+                   "or a shipped one's name (repeatable; replaces the scenario's reference_curves)")
     p.add_argument("--out", type=_path, default=Path("results"), help="output folder (default: results/)")
     p.add_argument("--no-plot", action="store_true", help="do not write cwc.png")
     p.add_argument("--report", action="store_true",
-                   help="at the end of the run, write OUT/report.html (as `run_cwc.py report OUT`)")
+                   help=f"at the end of the run, write OUT/report.html (as `{_prog()} report OUT`)")
+    _issuer_options(p, only_file=True)
     p.add_argument("--quiet", action="store_true", help="only errors on stderr")
     p.add_argument("--debug", action="store_true", help="tracebacks and debug logging")
     return p
@@ -243,7 +308,7 @@ def build_parser():
 
 def contact_geometry_parser():
     """Options of ``run_cwc.py contact-geometry``."""
-    p = _Parser(prog="run_cwc.py contact-geometry",
+    p = _Parser(prog=_prog() + " contact-geometry",
                 description="Rigid wheel-rail contact geometry characteristic (y positive towards the right "
                             "rail). Defaults: the project's S1002 wheel and UIC 60 rail profiles.")
     p.add_argument("--wheel", type=_path, help="SIMPACK wheel profile (.prw); default: generated S1002")
@@ -265,32 +330,57 @@ def contact_geometry_parser():
 
 def copy_inputs_parser():
     """Options of ``run_cwc.py copy-inputs``."""
-    p = _Parser(prog="run_cwc.py copy-inputs",
+    p = _Parser(prog=_prog() + " copy-inputs",
                 description="Copy the shipped input files (vehicles, coefficients, scenarios, reference curves, "
                             "wind climates) into a folder, to edit them.")
-    p.add_argument("folder", type=_path, help="target folder (created; existing files are not overwritten)")
+    p.add_argument("folder", type=_path, nargs="?", help="target folder (created; existing files are not overwritten)")
+    p.add_argument("--list", action="store_true",
+                   help="list the shipped inputs by name instead (each option that takes a file takes its name)")
     return p
 
 
 def report_parser():
     """Options of ``run_cwc.py report``."""
-    p = _Parser(prog="run_cwc.py report",
+    p = _Parser(prog=_prog() + " report",
                 description="Write the report of a finished run: one self-contained HTML file (verdict, CWC, points, "
-                            "time histories, every input with its source, constants, provenance); see docs/report.md.")
+                            "time histories, every input with its source, constants, provenance); see "
+                            + _doc("report.md") + ".")
     p.add_argument("results_dir", type=_path, metavar="RESULTS_DIR", help="the run's output folder (--out of the run)")
     p.add_argument("--out", type=_path, help="HTML file to write (default: RESULTS_DIR/report.html)")
     p.add_argument("--incomplete", action="store_true",
                    help="report a run that did not finish (marked incomplete) instead of refusing it")
     p.add_argument("--max-time-histories", type=_positive_int, default=None, metavar="N",
                    help="embed at most N time-history figures (default 40; the others are listed)")
+    _issuer_options(p)
     return p
+
+
+def _issuer_options(p, only_file: bool = False) -> None:
+    """Who issues the report (ISO/IEC 17025 sec. 7.8.2.1): a YAML file and options that override its fields."""
+    p.add_argument("--issuer", type=_path, metavar="FILE",
+                   help="YAML file with the report's organisation, address, customer, author, approver, approval_date "
+                        "and title (every key optional; fields not given are shown as 'not given'; "
+                        + _doc("report.md") + ")")
+    if only_file:
+        return
+    for name, what in (("organisation", "organisation issuing the report"), ("author", "author of the report"),
+                       ("approver", "who approved the report"), ("customer", "the customer")):
+        p.add_argument(f"--{name}", metavar="TEXT", help=f"{what} (overrides the --issuer file's)")
+
+
+def _issuer(args):
+    """The report's issuer from --issuer and the options."""
+    from assessment.report.issuer import ReportIssuer, load_issuer
+    issuer = load_issuer(args.issuer) if getattr(args, "issuer", None) else ReportIssuer()
+    return issuer.with_options(**{k: getattr(args, k, None) for k in ("organisation", "author", "approver",
+                                                                      "customer")})
 
 
 def compare_parser():
     """Options of ``run_cwc.py compare``."""
-    p = _Parser(prog="run_cwc.py compare",
+    p = _Parser(prog=_prog() + " compare",
                 description="Compare finished runs on one HTML page: their CWCs on one figure, their points side by "
-                            "side, and exactly the inputs in which they differ; see docs/report.md.")
+                            "side, and exactly the inputs in which they differ; see " + _doc("report.md") + ".")
     p.add_argument("results_dirs", type=_path, nargs="+", metavar="DIR", help="run output folders (two or more)")
     p.add_argument("--out", type=_path, default=Path("comparison.html"),
                    help="HTML file to write (default: comparison.html)")
@@ -312,16 +402,14 @@ def animate_parser():
             raise argparse.ArgumentTypeError(f"expected a number > 0, found {_shown(text)}")
         return value
 
-    p = _Parser(prog="run_cwc.py animate",
+    p = _Parser(prog=_prog() + " animate",
                 description="Run one case of the multibody car and write what a user watches: Exudyn's solution file "
                             "(replayed by mbs.SolutionViewer), an end-view GIF and the wheel-rail contact figure at "
-                            "the assessed instant; see docs/multibody.md, 'What you see'.")
+                            "the assessed instant; see " + _doc("multibody.md") + ", 'What you see'.")
     p.add_argument("--speed-kmh", type=positive, required=True, help="train speed [km/h]")
     p.add_argument("--wind-speed", type=positive, required=True, help="(mean) wind speed [m/s]")
     p.add_argument("--out", type=_path, required=True, help="output folder (new or empty; --force to reuse)")
-    p.add_argument("--vehicle", type=_path, help="vehicle YAML file (default: the shipped ICE 3-like coach)")
-    p.add_argument("--aero", type=_path, help="aerodynamic coefficient YAML (overrides the vehicle's)")
-    p.add_argument("--scenario", type=_path, help="scenario YAML file (default: the shipped steady-wind scenario)")
+    _file_options(p)
     p.add_argument("--model", choices=sorted(MODELS), default="multibody", help="vehicle model (default multibody)")
     p.add_argument("--wind", choices=sorted(WIND_MODELS), help="wind model (default: the scenario's)")
     p.add_argument("--aq", type=float, help="a_q [m/s^2] (default: the scenario's first)")
@@ -336,6 +424,7 @@ def animate_parser():
                    help="write period of the solution file [s] (default 0.02, or the model's output sample period "
                         "if longer)")
     p.add_argument("--force", action="store_true", help="write into a folder that is not empty")
+    p.add_argument("--strict", action="store_true", help="refuse vehicle data outside its plausibility envelope")
     p.add_argument("--quiet", action="store_true", help="only errors on stderr")
     p.add_argument("--debug", action="store_true", help="tracebacks and debug logging")
     return p
@@ -348,14 +437,15 @@ def run_animate(args):
     overrides = Overrides(model=args.model, method="transient", train_speeds_kmh=(args.speed_kmh,),
                           a_q_ms2=None if args.aq is None else (args.aq,), wind_angle_deg=args.wind_angle_deg,
                           wind_side=args.wind_side, wind=args.wind, seed=args.seed)
-    inputs = load_inputs(args.vehicle, args.scenario, args.aero, (), overrides)   # no reference curves drawn
+    inputs = load_inputs(args.vehicle, args.scenario, args.aero, (), overrides,   # no reference curves drawn
+                         strict=args.strict)
     from vehicles.contract import SimulationError
     try:
         summary = animate(inputs, args.out, args.wind_speed, exaggeration=args.exaggeration,
                           frame_period_s=args.frame_period_s, solution_period_s=args.solution_period_s,
                           progress=None if args.quiet else (lambda text: print(text, file=sys.stderr)))
     except SimulationError as err:     # e.g. beyond overturning: the run has no result to show
-        print(f"run_cwc.py animate: the run failed: {err}; {args.out / 'solution.txt'} holds the states up to "
+        print(f"{_prog()} animate: the run failed: {err}; {args.out / 'solution.txt'} holds the states up to "
               "the failure (a lower --wind-speed stays below overturning)", file=sys.stderr)
         return ExitCode.POINTS_FAILED
     if not args.quiet:
@@ -365,18 +455,19 @@ def run_animate(args):
 
 def risk_parser():
     """Options of ``run_cwc.py risk``."""
-    p = _Parser(prog="run_cwc.py risk",
+    p = _Parser(prog=_prog() + " risk",
                 description="Probability per passage that the crosswind exceeds the CWC of a finished run, on a "
-                            "line under a site wind climate (Weibull per direction sector); see docs/studies.md.")
+                            "line under a site wind climate (Weibull per direction sector); see "
+                            + _doc("studies.md") + ".")
     p.add_argument("results_dir", type=_path, metavar="RESULTS_DIR", help="the run's output folder (its cwc.csv)")
-    p.add_argument("--climate", type=_path, required=True,
-                   help="wind climate YAML (sectors, line bearing, running speeds); an illustrative one is "
-                        "shipped: assessment/data/climates/illustrative_climate.yaml (copy-inputs copies it)")
+    p.add_argument("--climate", type=_input("climates"), required=True,
+                   help="wind climate YAML (sectors, line bearing, running speeds), or a shipped one's name: "
+                        "illustrative_climate is shipped (copy-inputs copies it)")
     p.add_argument("--aq", type=float, default=0.0, help="a_q of the CWC to use [m/s^2] (default 0)")
     p.add_argument("--method", choices=("normal-component", "wind-angle"), default="normal-component",
                    help="normal-component (default): the run's CWC against the wind's component normal to the "
                         "track; wind-angle: RESULTS_DIR is a worst-angle study, u_cr over the wind angle against "
-                        "the whole wind of each sector (docs/studies.md)")
+                        "the whole wind of each sector (" + _doc("studies.md") + ")")
     p.add_argument("--out", type=_path, help="folder for risk.csv, risk.json, risk.png (default: RESULTS_DIR)")
     p.add_argument("--no-plot", action="store_true", help="do not write risk.png")
     return p
@@ -412,14 +503,14 @@ def _new_folder_options(p, figure: str) -> None:
 def worst_angle_parser():
     """Options of ``run_cwc.py worst-angle``."""
     from assessment.studies.wind_angle import DEFAULT_ANGLE_TOLERANCE_DEG, DEFAULT_GRID_STEP_DEG, DEFAULT_RANGE_DEG
-    p = _Parser(prog="run_cwc.py worst-angle",
+    p = _Parser(prog=_prog() + " worst-angle",
                 description="For each train speed and a_q, the wind angle with the lowest critical wind speed (grid, "
                             "then a bounded search), steady wind; u_cr over the wind angle as CSV and figure. See "
-                            "docs/studies.md.")
+                            + _doc("studies.md") + ".")
     _input_options(p, method=False)
     lo, hi = DEFAULT_RANGE_DEG
     p.add_argument("--angles-deg", type=_angle_range, default=DEFAULT_RANGE_DEG, metavar="LO:HI",
-                   help=f"wind-angle range [deg] (default {lo:g}:{hi:g}: sin(beta) >= 0.5; docs/studies.md)")
+                   help=f"wind-angle range [deg] (default {lo:g}:{hi:g}: sin(beta) >= 0.5; " + _doc("studies.md") + ")")
     p.add_argument("--grid-step-deg", type=_positive_float, default=DEFAULT_GRID_STEP_DEG,
                    help=f"largest grid spacing before the bounded search [deg] (default {DEFAULT_GRID_STEP_DEG:g})")
     p.add_argument("--angle-tolerance-deg", type=_positive_float, default=DEFAULT_ANGLE_TOLERANCE_DEG,
@@ -432,17 +523,17 @@ def sensitivity_parser():
     """Options of ``run_cwc.py sensitivity``."""
     from assessment.studies.sensitivity import DEFAULT_RELATIVE_STEP
     from assessment.sweep import DEFAULT_START_METHOD, START_METHODS
-    p = _Parser(prog="run_cwc.py sensitivity",
+    p = _Parser(prog=_prog() + " sensitivity",
                 description="Central differences du_cr/dp and elasticities (p/u_cr) du_cr/dp of the critical wind "
                             "speed for vehicle, coefficient or scenario parameters; all perturbed points in one "
-                            "sweep (parallel, resumable); CSV, JSON, tornado figure. See docs/studies.md.")
+                            "sweep (parallel, resumable); CSV, JSON, tornado figure. See " + _doc("studies.md") + ".")
     p.add_argument("--param", action="append", required=True, metavar="KEY.PATH[,KEY.PATH]",
                    help="numeric key path of the vehicle file (mechanics.car_body.mass), of the coefficients "
                         "(aerodynamics.c_mx: every entry scaled) or of the scenario (scenario.air_density); "
                         "comma-separated and/or repeated")
     p.add_argument("--rel-step", type=_positive_float, default=DEFAULT_RELATIVE_STEP,
                    help=f"relative step h of the central differences (default {DEFAULT_RELATIVE_STEP:g}; the "
-                        "choice against the search tolerance: docs/studies.md)")
+                        "choice against the search tolerance: " + _doc("studies.md") + ")")
     _input_options(p)
     p.add_argument("--jobs", type=_jobs, help="worker processes (default: the number of cores; 1 for the static "
                    "steady path)")
@@ -459,10 +550,10 @@ def sensitivity_parser():
 
 def optimise_parser():
     """Options of ``run_cwc.py optimise``."""
-    p = _Parser(prog="run_cwc.py optimise",
+    p = _Parser(prog=_prog() + " optimise",
                 description="Vehicle parameters within bounds that maximise the smallest margin of the CWC to the "
                             "reference curve (scipy.optimize, bounded); history CSV, JSON, figure. See "
-                            "docs/studies.md.")
+                            + _doc("studies.md") + ".")
     p.add_argument("--param", action="append", required=True, metavar="KEY.PATH=LO:HI",
                    help="parameter and its bounds (absolute values), e.g. mechanics.secondary.height=0.8:1.2; "
                         "repeat for several")
@@ -507,9 +598,10 @@ def run_cwc(args, state=None):
     overrides = Overrides(model=args.model, method=args.method, train_speeds_kmh=args.speeds_kmh, a_q_ms2=args.aq,
                           wind_angle_deg=args.wind_angle_deg, wind_side=args.wind_side, wind=args.wind,
                           realisations=args.realisations, seed=args.seed)
-    inputs = load_inputs(args.vehicle, args.scenario, args.aero, args.reference, overrides)
+    inputs = load_inputs(args.vehicle, args.scenario, args.aero, args.reference, overrides, strict=args.strict)
     if args.time_histories:
         check_time_histories(inputs.scenario)
+    issuer = _issuer(args) if args.report else None    # a bad --issuer file is refused before the run
     if args.resume:
         check_resume_inputs(args.out, inputs)
     executor = _executor(args)
@@ -544,9 +636,13 @@ def run_cwc(args, state=None):
             os.environ[QUIET_ENV] = quiet_before
     if not args.quiet:
         print(summary(result, args.out, wall_s, written))
+        if inputs.implausible:     # warned about at the start; said again where the run's end is read
+            print(f"warning: {len(inputs.implausible)} vehicle value(s) outside the plausibility envelope: "
+                  + ", ".join(w["key"] for w in inputs.implausible) + " (run.json implausible_inputs; --strict "
+                  "refuses them)")
     if args.report:
         from assessment.report import write_report
-        written = write_report(args.out)
+        written = write_report(args.out, issuer=issuer)
         if not args.quiet:
             print(f"wrote {written}")
     if result.failures:
@@ -571,10 +667,30 @@ def run_contact_geometry(args):
     return ExitCode.OK
 
 
+SHIPPED_OPTIONS = {"vehicles": "--vehicle", "aero": "--aero", "scenarios": "--scenario",
+                   "reference_curves": "--reference", "climates": "risk --climate"}
+"""The option that takes each kind of shipped input by name."""
+
+
+def shipped_listing() -> str:
+    """The shipped inputs by kind: the option, the names, the files."""
+    from assessment.resources import INPUT_KINDS, shipped_inputs
+    lines = []
+    for kind, what in INPUT_KINDS.items():
+        lines.append(f"{what} ({SHIPPED_OPTIONS[kind]} NAME):")
+        lines += [f"  {name:28s} {path}" for name, path in shipped_inputs(kind).items()]
+    return "\n".join(lines)
+
+
 def run_copy_inputs(args):
     from assessment.outputs import check_output_folder
     from assessment.resources import copy_inputs
     from wind.records import InputError
+    if args.list:
+        print(shipped_listing())
+        return ExitCode.OK
+    if args.folder is None:
+        raise InputError("FOLDER: give the folder to copy the shipped inputs into (or --list to list them)")
     check_output_folder(args.folder, option="FOLDER")
     try:
         copied, kept = copy_inputs(args.folder)
@@ -591,7 +707,7 @@ def run_copy_inputs(args):
 def run_report(args):
     from assessment.report import write_report
     options = {} if args.max_time_histories is None else {"max_time_histories": args.max_time_histories}
-    print(write_report(args.results_dir, args.out, allow_incomplete=args.incomplete, **options))
+    print(write_report(args.results_dir, args.out, allow_incomplete=args.incomplete, issuer=_issuer(args), **options))
     return ExitCode.OK
 
 
@@ -630,7 +746,7 @@ def run_worst_angle(args):
     from assessment.studies.wind_angle import REFERENCE_ANGLE_DEG, worst_angle_study, write_worst_angle
     _new_output_folder(args)
     overrides = Overrides(model=args.model, train_speeds_kmh=args.speeds_kmh, a_q_ms2=args.aq)
-    inputs = load_inputs(args.vehicle, args.scenario, args.aero, None, overrides)
+    inputs = load_inputs(args.vehicle, args.scenario, args.aero, None, overrides, strict=args.strict)
     lo, hi = args.angles_deg
     results = worst_angle_study(inputs, lo, hi, args.grid_step_deg, args.angle_tolerance_deg)
     note = "ILLUSTRATIVE coefficients" if inputs.vehicle.aerodynamics.illustrative else ""
@@ -649,7 +765,7 @@ def run_sensitivity(args):
     from assessment.studies.sensitivity import plan_sensitivity, sensitivity_study, write_sensitivity
     check_output_folder(args.out, resume=args.resume, force=args.force)
     overrides = Overrides(model=args.model, method=args.method, train_speeds_kmh=args.speeds_kmh, a_q_ms2=args.aq)
-    inputs = load_inputs(args.vehicle, args.scenario, args.aero, None, overrides)
+    inputs = load_inputs(args.vehicle, args.scenario, args.aero, None, overrides, strict=args.strict)
     keys = [k.strip() for group in args.param for k in group.split(",") if k.strip()]
     plan = plan_sensitivity(inputs, keys, args.rel_step)   # a bad --param or --rel-step creates no folder
     store = prepare(args.out, resume=args.resume, force=args.force)
@@ -674,7 +790,7 @@ def run_optimise(args):
     from assessment.studies.optimisation import Bound, optimise, write_optimisation
     _new_output_folder(args)
     overrides = Overrides(model=args.model, method=args.method, train_speeds_kmh=args.speeds_kmh, a_q_ms2=args.aq)
-    inputs = load_inputs(args.vehicle, args.scenario, args.aero, args.reference, overrides)
+    inputs = load_inputs(args.vehicle, args.scenario, args.aero, args.reference, overrides, strict=args.strict)
     bounds = [Bound.parse(text) for text in args.param]
     result = optimise(inputs, bounds, args.xatol_rel, args.max_evaluations)
     illustrative = inputs.vehicle.aerodynamics.illustrative or any(r.illustrative for r in inputs.references)
@@ -715,7 +831,7 @@ SUBCOMMANDS = {
 class _State:
     """What the message of an interrupt needs to know about the run so far."""
 
-    prog: str = "run_cwc.py"
+    prog: str = ""
     debug: bool = False
     out: Path | None = None
     """The output folder, once the run has prepared its store there."""
@@ -728,7 +844,7 @@ def main(argv=None):
     loaded, the modules loaded or the outputs written, ends with one line naming the stage and exit
     code 130, never a traceback (``--debug`` adds one).
     """
-    state = _State()
+    state = _State(prog=_prog())
     checkpoints.reset()
     previous = signal.signal(signal.SIGTERM, _terminate)  # batch systems stop jobs with SIGTERM
     try:
@@ -755,10 +871,10 @@ def _dispatch(argv, state):
     if argv and name is None and not argv[0].startswith("-"):     # the main command takes no positional argument
         close = difflib.get_close_matches(argv[0], SUBCOMMANDS, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        print(f"run_cwc.py: unknown subcommand {argv[0]!r}{hint}; the subcommands are {', '.join(SUBCOMMANDS)}; "
-              "the main command takes options only (run_cwc.py --help)", file=sys.stderr)
+        print(f"{_prog()}: unknown subcommand {argv[0]!r}{hint}; the subcommands are {', '.join(SUBCOMMANDS)}; "
+              f"the main command takes options only ({_prog()} --help)", file=sys.stderr)
         return ExitCode.INPUT
-    state.prog = "run_cwc.py" + (f" {name}" if name else "")
+    state.prog = _prog() + (f" {name}" if name else "")
     make_parser, job, prepare_argv = SUBCOMMANDS.get(name, (build_parser, run_cwc, list))
     try:
         args = make_parser().parse_args(prepare_argv(argv[1:] if name else argv))
@@ -780,19 +896,19 @@ def _dispatch(argv, state):
     try:
         return int(job(args, state) if job is run_cwc else job(args))
     except (InputError, SweepInputError) as err:
-        print(f"{prog}: input error: {err}", file=sys.stderr)
+        print_error(f"{prog}: input error: {err}")
         if debug:
             raise
         return ExitCode.INPUT
     except SweepInterrupted as stop:
-        print(f"{prog}: {stop}", file=sys.stderr)     # the message starts with "interrupted: "
+        print_error(f"{prog}: {stop}")     # the message starts with "interrupted: "
         return ExitCode.INTERRUPTED
     except BrokenPipeError:        # the reader of our output went away (e.g. `| head`): not an error of ours
         sys.stdout = open(os.devnull, "w")   # replaces the closed stream for the interpreter's exit
         return ExitCode.OK
     except PointsEnvironmentError as err:      # a worker could not write (its time-history files)
-        print(f"{prog}: {err}; the other points are stored in {str(state.out)!r}: continue with --resume once "
-              "the cause is gone", file=sys.stderr)
+        print_error(f"{prog}: {err}; the other points are stored in {str(state.out)!r}: continue with --resume "
+                    "once the cause is gone")
         return ExitCode.ENVIRONMENT
     except OSError as err:
         from assessment.exit_codes import ENVIRONMENT_ERRNOS
@@ -801,12 +917,12 @@ def _dispatch(argv, state):
         where = f" {str(err.filename)!r}" if err.filename else ""
         stored = (f"; the points finished so far are stored in {str(state.out)!r}: continue with --resume once "
                   "the cause is gone" if state.out is not None else "")
-        print(f"{prog}: cannot write{where}: {err.strerror or err}{stored}", file=sys.stderr)
+        print_error(f"{prog}: cannot write{where}: {err.strerror or err}{stored}")
         if debug:
             traceback.print_exc()
         return ExitCode.ENVIRONMENT
     except PointsInternalError as err:
-        print(f"{prog}: internal error: {err} (rerun with --debug for a traceback)", file=sys.stderr)
+        print_error(f"{prog}: internal error: {err} (rerun with --debug for a traceback)")
         if debug:
             print(err.records[0].traceback or "", file=sys.stderr)
         return ExitCode.INTERNAL
@@ -814,11 +930,17 @@ def _dispatch(argv, state):
         return _internal_error(prog, err, debug)
 
 
+def print_error(text: str) -> None:
+    """One message on stderr, its documentation paths resolved (``assessment.resources.resolve_doc_paths``)."""
+    from assessment.resources import resolve_doc_paths
+    print(resolve_doc_paths(text), file=sys.stderr)
+
+
 def _internal_error(prog: str, err: Exception, debug: bool) -> int:
     if debug:
         raise err
-    print(f"{prog}: internal error: {type(err).__name__}: {str(err)[:500]} (rerun with --debug for a "
-          "traceback)", file=sys.stderr)
+    print_error(f"{prog}: internal error: {type(err).__name__}: {str(err)[:500]} (rerun with --debug for a "
+                "traceback)")
     return ExitCode.INTERNAL
 
 

@@ -109,6 +109,9 @@ class Inputs:
     references : tuple of ReferenceCurve
     reference_files : tuple of str
     scenario_file : str
+    implausible : tuple of dict
+        The vehicle values outside their plausibility envelope (``vehicles.plausibility``), as
+        ``Implausible.as_dict``: warned about, recorded in run.json and the report.
     """
 
     vehicle: VehicleData
@@ -117,11 +120,12 @@ class Inputs:
     reference_files: tuple = ()
     scenario_file: str = ""
     overrides: Overrides = field(default_factory=Overrides)
+    implausible: tuple = ()
 
 
 def load_inputs(vehicle_file: str | Path | None = None, scenario_file: str | Path | None = None,
                 aerodynamics_file: str | Path | None = None, reference_files: Sequence[str | Path] | None = None,
-                overrides: Overrides | None = None) -> Inputs:
+                overrides: Overrides | None = None, strict: bool = False) -> Inputs:
     """Read and check the inputs of a run.
 
     Parameters
@@ -135,6 +139,9 @@ def load_inputs(vehicle_file: str | Path | None = None, scenario_file: str | Pat
         scenario file).
     overrides : Overrides, optional
         Changes to the scenario.
+    strict : bool
+        Refuse vehicle data outside its plausibility envelope (:func:`check_plausibility`) instead of
+        warning about it.
 
     Raises
     ------
@@ -156,7 +163,31 @@ def load_inputs(vehicle_file: str | Path | None = None, scenario_file: str | Pat
     check_model_blocks(vehicle, scenario)
     check_yaw_coverage(vehicle, scenario)
     check_step_count(scenario, scenario_file, overrides, vehicle)
-    return Inputs(vehicle, scenario, references, tuple(str(f) for f in files), str(scenario_file), overrides)
+    implausible = check_plausibility(vehicle, strict)
+    return Inputs(vehicle, scenario, references, tuple(str(f) for f in files), str(scenario_file), overrides,
+                  implausible)
+
+
+def check_plausibility(vehicle: VehicleData, strict: bool = False) -> tuple:
+    """Warn about each vehicle value outside its plausibility envelope (``vehicles.plausibility.ENVELOPE``),
+    naming the file and the key; with ``strict`` refuse them (an InputError naming the first, listing all).
+
+    Returns
+    -------
+    tuple of dict
+        ``Implausible.as_dict`` of each, for run.json and the report.
+    """
+    from vehicles.plausibility import check_vehicle
+    found = check_vehicle(vehicle.vehicle)
+    file = vehicle.vehicle_file
+    if strict and found:
+        more = f"; also outside their envelopes: {', '.join(f.short for f in found[1:])}" if found[1:] else ""
+        raise InputError(f"{found[0].message} (--strict refuses values outside the plausibility envelope{more})",
+                         file, found[0].envelope.key)
+    for f in found:
+        log.warning("%s: %s: %s (outside the plausibility envelope: a warning; --strict refuses it)",
+                    file, f.envelope.key, f.message)
+    return tuple(f.as_dict(file) for f in found)
 
 
 def check_distinct_points(scenario: Scenario, scenario_file: str | Path = "",

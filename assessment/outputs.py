@@ -92,9 +92,12 @@ def _remove(path: str | Path) -> None:
         pass
 
 
-def save_figure(fig: Figure, path: Path, dpi: int = 110) -> None:
-    """Write a matplotlib figure atomically as PNG and close it (no temp file is left on failure)."""
+def save_figure(fig: Figure, path: Path, dpi: int = 110, run_id: str = "") -> None:
+    """Write a matplotlib figure atomically as PNG and close it (no temp file is left on failure); with
+    ``run_id``, the run's identifier in small type in the figure's top right corner."""
     import matplotlib.pyplot as plt
+    if run_id:
+        fig.text(0.995, 0.995, run_id, ha="right", va="top", fontsize=6, color="0.4")
     try:
         fd, tmp = new_temp_file(path.parent, f".{path.name}.")
         try:
@@ -241,7 +244,7 @@ def run_record(result: CWCResult, inputs: Inputs, wall_s: float, command: Sequen
     files = {"vehicle": inputs.vehicle.vehicle_file, "aerodynamics": inputs.vehicle.aerodynamics_file,
              "scenario": inputs.scenario_file}
     files.update({f"reference_{i}": f for i, f in enumerate(inputs.reference_files)})
-    return {"tool": "crosswind-cwc", "complete": True,
+    return {"tool": "crosswind-cwc", "complete": True, "run_id": result.run_id, "vehicle": result.vehicle,
             "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             **versions(), "platform": platform.platform(),
             "machine": {"cpus": os.cpu_count(), "node": platform.node()},
@@ -261,6 +264,7 @@ def run_record(result: CWCResult, inputs: Inputs, wall_s: float, command: Sequen
             "windowed_evaluations": sum(p.windowed_evaluations for p in result.points),
             "retried_evaluations": sum(p.retried_evaluations for p in result.points),
             "wind_speed_definition": result.wind_speed_definition,
+            "implausible_inputs": list(inputs.implausible),
             "executor": result.executor, "jobs": result.jobs, "point_timeout_s": point_timeout_s,
             "sweep": None if sweep is None else {
                 "computed_points": sweep.n_total - sweep.n_reused, "reused_points": sweep.n_reused,
@@ -299,7 +303,7 @@ def write_outputs(out: str | Path, result: CWCResult, inputs: Inputs, wall_s: fl
         written.append("realisations.csv")
     if plot:
         save_figure(result.plot(), out / "cwc.png", dpi=120)
-        written += ["cwc.png"] + _run_figures(out, inputs.scenario)
+        written += ["cwc.png"] + _run_figures(out, inputs.scenario, result.run_id)
     write_text_atomic(out / "inputs.yaml", yaml.safe_dump(inputs_record(inputs), sort_keys=False, width=110))
     written.append("inputs.yaml")
     record = run_record(result, inputs, wall_s, command, point_timeout_s)
@@ -307,9 +311,10 @@ def write_outputs(out: str | Path, result: CWCResult, inputs: Inputs, wall_s: fl
     return written + [RUN_FILE]
 
 
-def _run_figures(out: Path, scenario) -> list:
+def _run_figures(out: Path, scenario, run_id: str = "") -> list:
     """Spectra and admittance (seed Fig. 5, 6) for stochastic runs; one figure per written time history
-    (seed Fig. 16, 17) and, for the multibody car, of its contact at the assessed instant (seed Fig. 18)."""
+    (seed Fig. 16, 17) and, for the multibody car, of its contact at the assessed instant (seed Fig. 18); each
+    carries the run's identifier."""
     from assessment.evaluation import CONTACT_PREFIX
     from assessment.plots.case import plot_case_file
     from assessment.plots.multibody import plot_contact_file
@@ -317,15 +322,16 @@ def _run_figures(out: Path, scenario) -> list:
     written = []
     if wind_model(scenario.wind_model).aggregates_realisations:
         speed = kmh_to_ms(max(scenario.train_speeds_kmh))
-        save_figure(plot_wind_spectra(train_speed_ms=speed, params=scenario.turbulence), out / "wind_spectra.png")
-        save_figure(plot_admittance(), out / "admittance.png")
+        save_figure(plot_wind_spectra(train_speed_ms=speed, params=scenario.turbulence), out / "wind_spectra.png",
+                    run_id=run_id)
+        save_figure(plot_admittance(), out / "admittance.png", run_id=run_id)
         written += ["wind_spectra.png", "admittance.png"]
     for csv_file in sorted((out / "time_histories").glob("*.csv")):
         if csv_file.name.startswith(CONTACT_PREFIX):     # the contact at the assessed instant (seed Fig. 18)
-            save_figure(plot_contact_file(csv_file), csv_file.with_suffix(".png"))
+            save_figure(plot_contact_file(csv_file), csv_file.with_suffix(".png"), run_id=run_id)
         else:
             save_figure(plot_case_file(csv_file, scenario.search.unloading_limit, scenario),
-                        csv_file.with_suffix(".png"))
+                        csv_file.with_suffix(".png"), run_id=run_id)
         written.append(str(csv_file.with_suffix(".png").relative_to(out)))
     return written
 

@@ -1,12 +1,26 @@
-"""The input files shipped with the tool (package data under ``assessment/data``).
+"""The files shipped with the tool: the inputs (package data under ``assessment/data``) and the documentation.
 
-They are found with :mod:`importlib.resources`, so the defaults work from a checkout, an editable
-install and a plain ``pip install`` alike. ``run_cwc.py copy-inputs DIR`` copies them for editing.
+The inputs are found with :mod:`importlib.resources`, so the defaults work from a checkout, an editable
+install and a plain ``pip install`` alike. ``run_cwc.py copy-inputs DIR`` copies them for editing; an option
+that takes one (``--vehicle``, ``--scenario``, ``--aero``, ``--reference``, ``risk --climate``) also takes
+its name (:func:`shipped_input`, listed by ``run_cwc.py copy-inputs --list``).
+
+The documentation (``docs/`` of the source tree) is installed as data files under
+``<prefix>/share/crosswind-cwc/docs`` (setup.cfg); :func:`doc` gives the path of one of its pages where it
+exists: the checkout's ``docs/`` first, else the installed copy.
 """
+import re
+import sys
+import sysconfig
 from importlib.resources import files
 from pathlib import Path
 
 DATA_PACKAGE = "assessment"
+INPUT_KINDS = {"vehicles": "vehicle", "aero": "aerodynamic coefficients", "scenarios": "scenario",
+               "reference_curves": "reference curve", "climates": "wind climate"}
+"""The sub-folders of the shipped inputs and what each holds."""
+DOCS_SHARE = ("share", "crosswind-cwc", "docs")
+"""Where the documentation is installed, below the installation's data prefix (setup.cfg, data_files)."""
 
 
 def data_dir() -> Path:
@@ -50,3 +64,44 @@ def copy_inputs(folder: str | Path) -> tuple[list[Path], list[Path]]:
         shutil.copyfile(source, dest)
         copied.append(dest)
     return copied, kept
+
+
+def shipped_inputs(kind: str) -> dict[str, Path]:
+    """The shipped inputs of one kind (a key of :data:`INPUT_KINDS`) by name (the file name without ``.yaml``)."""
+    return {f.stem: f for f in sorted((data_dir() / kind).glob("*.yaml"))}
+
+
+def shipped_input(kind: str, text: str) -> Path | None:
+    """The shipped input ``text`` names (``ice3_intermediate`` or ``ice3_intermediate.yaml``), else None."""
+    name = text[:-5] if text.endswith(".yaml") else text
+    return shipped_inputs(kind).get(name) if "/" not in text and "\\" not in text else None
+
+
+def docs_dir() -> Path | None:
+    """The documentation's folder: the checkout's ``docs/`` (a source tree or an editable install), else the
+    installed copy (a plain install); None when neither exists."""
+    checkout = Path(__file__).resolve().parents[1] / "docs"
+    candidates = [checkout] + [Path(prefix).joinpath(*DOCS_SHARE) for prefix in
+                               (sysconfig.get_path("data"), sys.prefix, sys.base_prefix)]
+    return next((c for c in candidates if (c / "architecture.md").is_file()), None)
+
+
+def doc(page: str) -> str:
+    """Where one documentation page is (e.g. ``doc("production-runs.md")``): its path where it exists, else
+    the page's name in the source distribution."""
+    folder = docs_dir()
+    if folder is None or not (folder / page).exists():
+        return f"docs/{page} of the crosswind-cwc source"
+    try:
+        return str((folder / page).relative_to(Path.cwd()))
+    except ValueError:
+        return str(folder / page)
+
+
+_DOC_PATH = re.compile(r"(?<![\w/.])docs/([\w-]+(?:/[\w-]+)*\.(?:md|py))")
+
+
+def resolve_doc_paths(text: str) -> str:
+    """A message with every ``docs/PAGE`` it names replaced by where that page is on this installation
+    (:func:`doc`), so that an error message read after a plain install points to a file that exists."""
+    return _DOC_PATH.sub(lambda m: doc(m.group(1)), text)

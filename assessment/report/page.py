@@ -203,6 +203,10 @@ figure img { max-width: 100%; height: auto; border: 1px solid var(--line); }
 figcaption { font-size: 0.82em; color: var(--muted); margin-top: 0.2rem; }
 .figs { display: grid; grid-template-columns: repeat(auto-fit, minmax(22rem, 1fr)); gap: 0.6rem; }
 pre { white-space: pre-wrap; overflow-wrap: anywhere; background: #f6f8fa; padding: 0.4rem; font-size: 0.78em; }
+.identification dl { margin: 0.2rem 0 0.4rem; font-size: 0.9em; }
+.identification dd.missing { color: #9a3412; font-style: italic; }
+.scope { font-size: 0.88em; }
+.end-of-report { font-weight: 600; color: var(--fg, #111); }
 footer { margin-top: 2rem; color: var(--muted); font-size: 0.78em; border-top: 1px solid var(--line); }
 @page { size: A4; margin: 14mm 12mm 14mm 12mm; }
 @media print {
@@ -220,12 +224,13 @@ footer { margin-top: 2rem; color: var(--muted); font-size: 0.78em; border-top: 1
 """
 
 
-def document(title: str, body: str) -> str:
-    """The whole page: head (charset, content security policy, style sheet) and ``body`` (HTML)."""
+def document(title: str, body: str, page_style: str = "") -> str:
+    """The whole page: head (charset, content security policy, style sheet and ``page_style``, e.g. the printed
+    pages' running header and footer) and ``body`` (HTML)."""
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f'<meta http-equiv="Content-Security-Policy" content="{esc(CONTENT_SECURITY_POLICY)}">'
             '<meta name="viewport" content="width=device-width, initial-scale=1">'
-            f"<title>{esc(title)}</title><style>{STYLE}</style></head>\n<body>\n{body}\n</body></html>\n")
+            f"<title>{esc(title)}</title><style>{STYLE}{page_style}</style></head>\n<body>\n{body}\n</body></html>\n")
 
 
 def figure_png(fig, dpi: int = 110) -> bytes:

@@ -25,6 +25,9 @@ from assessment.report.page import (
     Page, badge, contents, definition_list, document, esc, figure, figure_png, format_number, format_value, section,
     table, warning_list, write_page,
 )
+from assessment.report.issuer import (
+    ReportIssuer, end_marker, identification, print_page_style, report_identifier,
+)
 from assessment.report.run_folder import RunFolder, read_run
 from assessment.report.verdict import run_verdict
 from assessment.version import TOOL_VERSION
@@ -107,9 +110,16 @@ def _path(keys) -> str:
 class RunReport:
     """Builds the page of one run (``build`` returns the HTML)."""
 
-    def __init__(self, folder: RunFolder, max_time_histories: int = MAX_TIME_HISTORY_FIGURES):
+    def __init__(self, folder: RunFolder, max_time_histories: int = MAX_TIME_HISTORY_FIGURES,
+                 issuer: ReportIssuer | None = None, issued: _dt.datetime | None = None):
         self.f = folder
         self.page = Page()
+        self.issuer = issuer or ReportIssuer()
+        self.issued = (issued or _dt.datetime.now(_dt.timezone.utc)).replace(microsecond=0)
+        sha = folder.run.get("inputs_sha256") or ""
+        self.run_id = folder.run.get("run_id") or (f"not recorded (inputs {sha[:12]})" if sha else "not recorded")
+        self.report_id = report_identifier(folder.run.get("run_id") or f"RUN-{sha[:12] or 'UNKNOWN'}", self.issued)
+        """Unique per report: the run's identifier (or its inputs' hash) and the issue time."""
         self.max_time_histories = max_time_histories
         self.references = folder.references() if folder.inputs else ()
         self.verdict = run_verdict(folder.points, self.references, folder.complete)
@@ -123,6 +133,10 @@ class RunReport:
         """The scenario file now: (its data, whether it exists, whether it changed since the run)."""
 
     # --- values -----------------------------------------------------------------------------------------
+
+    def figure(self, png: bytes, caption: str, alt: str, figure_id: str = "") -> str:
+        """An embedded figure whose caption names the report (every figure carries the identifier)."""
+        return figure(png, f"{caption} [{self.report_id}]", alt, figure_id)
 
     def mirrors(self, path: str, value) -> list:
         """run.json paths that record the same value as inputs.yaml path ``path``."""
@@ -177,6 +191,18 @@ class RunReport:
 
     # --- sections ----------------------------------------------------------------------------------------
 
+    def identification(self) -> str:
+        """Report and run identifiers, dates, software, standard, decision rule, issuer (ISO/IEC 17025 7.8.2.1)."""
+        f, run = self.f, self.f.run
+        software = (f"crosswind-cwc {run.get('tool_version', '?')} with Exudyn {run.get('exudyn_version', '?')} "
+                    f"(the run); report by crosswind-cwc {TOOL_VERSION}")
+        title = self.issuer.title.strip()
+        heading = f"<p class=\"report-title\">{esc(title)}</p>" if title else ""
+        return heading + identification(self.issuer, self.report_id, self.run_id, self.issued,
+                                        finished=run.get("finished_utc", ""), software=software,
+                                        standard_edition=str(f.scenario.get("standard_edition") or ""),
+                                        decision_rule=self.decision_rule_text())
+
     def header(self) -> str:
         f, run = self.f, self.f.run
         vehicle = f.vehicle.get("name", "unknown vehicle")
@@ -186,6 +212,8 @@ class RunReport:
         return ('<header class="top"><h1>Crosswind assessment: characteristic wind curve</h1>'
                 f"<p>{esc(vehicle)} · model {esc(run.get('model', '?'))} · wind {esc(run.get('wind_model', '?'))}"
                 f" · method {esc(run.get('method', '?'))}</p>"
+                f'<p class="report-id">report <code>{esc(self.report_id)}</code> (identification below the '
+                "verdict)</p>"
                 f"<p>run folder <code>{esc(f.path.resolve())}</code> · run.json written {esc(written)}"
                 f" · crosswind-cwc {esc(run.get('tool_version', '?'))}</p></header>")
 
@@ -222,6 +250,10 @@ class RunReport:
         if f.inputs and self.references and not f.scenario.get("reference_curve_source"):
             out.append("<strong>Reference-curve source not declared</strong>: the scenario's "
                        "<code>reference_curve_source</code> is empty.")
+        for item in f.run.get("implausible_inputs") or []:
+            out.append(f"<strong>Implausible input</strong>: <code>{esc(item.get('file', ''))}</code> "
+                       f"<code>{esc(item.get('key', ''))}</code>: {esc(item.get('message', ''))} "
+                       f"(envelope source: {esc(item.get('source', ''))}).")
         for role, entry in self.files.items():
             kind, text = self.file_state(role, (entry or {}).get("file"))
             if kind == "warn":
@@ -346,13 +378,15 @@ class RunReport:
         f = self.f
         body = []
         if "cwc.png" in f.figures:
-            body.append(figure(f.figures["cwc.png"].read_bytes(), "The characteristic wind curve with its reference "
-                               "curves (cwc.png as the run wrote it).", "characteristic wind curve", "fig-cwc"))
+            body.append(self.figure(f.figures["cwc.png"].read_bytes(), "The characteristic wind curve with its "
+                               "reference curves (cwc.png as the run wrote it).", "characteristic wind curve",
+                               "fig-cwc"))
         elif f.points:
             from assessment.plots.cwc import plot_cwc
             result = SimpleNamespace(points=f.points, references=self.references,
-                                     wind_speed_definition=f.wind_speed_definition, confidence=self.ci_level)
-            body.append(figure(figure_png(plot_cwc(result)), "The characteristic wind curve with its reference "
+                                     wind_speed_definition=f.wind_speed_definition, confidence=self.ci_level,
+                                     run_id=f.run.get("run_id", ""), vehicle=f.vehicle.get("name", ""))
+            body.append(self.figure(figure_png(plot_cwc(result)), "The characteristic wind curve with its reference "
                                "curves, drawn by the report from cwc.csv (the run wrote no cwc.png).",
                                "characteristic wind curve", "fig-cwc"))
         body.append(f"<p>Critical wind speed: {self.v(f.wind_speed_definition, 'wind_speed_definition')}. "
@@ -404,7 +438,7 @@ class RunReport:
                 continue
             what = (f"v = {format_value(th.train_speed_kmh)} km/h, a_q = {format_value(th.a_q_ms2)} m/s²"
                     + ("" if th.realisation is None else f", realisation {th.realisation}"))
-            shown.append(figure(th.png.read_bytes(), f"{what}: wind at the running gears (top), wheel forces and "
+            shown.append(self.figure(th.png.read_bytes(), f"{what}: wind at the running gears (top), wheel forces and "
                                 f"filtered unloading (bottom) at the critical wind speed ({th.png.name}).",
                                 f"time histories {what}"))
         body = [f"<p>{len(items)} time histories; the figures show the run (gust or realisation) with the largest "
@@ -419,11 +453,11 @@ class RunReport:
         f = self.f
         body = []
         if "wind_spectra.png" in f.figures:
-            body.append(figure(f.figures["wind_spectra.png"].read_bytes(), "Cooper spectra of the wind at the run's "
-                               "largest train speed with the run's turbulence parameters (wind_spectra.png; seed "
+            body.append(self.figure(f.figures["wind_spectra.png"].read_bytes(), "Cooper spectra of the wind at the "
+                               "run's largest train speed with the run's turbulence parameters (wind_spectra.png; seed "
                                "Fig. 5).", "wind spectra"))
         if "admittance.png" in f.figures:
-            body.append(figure(f.figures["admittance.png"].read_bytes(), "Aerodynamic admittance of eq. (7) for "
+            body.append(self.figure(f.figures["admittance.png"].read_bytes(), "Aerodynamic admittance of eq. (7) for "
                                "illustrative parameter triples, as the run wrote it (admittance.png; seed Fig. 6). "
                                "The run's own parameters follow.", "admittance, illustrative triples"))
         own = self._own_admittance_figure()
@@ -454,7 +488,7 @@ class RunReport:
             return ""
         fig = plot_admittance(params, yaw_angle_rad=float(yaw))
         fig.axes[0].set_title("this run's admittance per load component")
-        return figure(figure_png(fig), "The run's admittance |X|² per load component (scenario.admittance), drawn "
+        return self.figure(figure_png(fig), "The run's admittance |X|² per load component (scenario.admittance), drawn "
                       f"by the report at the mean yaw angle {math.degrees(float(yaw)):.1f} deg of the first point "
                       f"(v = {format_value(p.train_speed_kmh)} km/h at its critical wind speed).",
                       "admittance of this run")
@@ -736,10 +770,18 @@ class RunReport:
         for key, value in (run.get("machine") or {}).items():
             items.append((f"machine {key}", rv(value, f"machine.{key}")))
         items.append(("command line", f"<code>{command_html}</code>"))
-        for key, label in (("working_directory", "working folder"), ("finished_utc", "finished (UTC)"),
+        for key, label in (("run_id", "run identifier"), ("vehicle", "vehicle (its file's name)"),
+                           ("working_directory", "working folder"), ("finished_utc", "finished (UTC)"),
                            ("inputs_sha256", "inputs (SHA-256 of every input record)")):
             if key in run:
                 items.append((label, rv(run[key], key)))
+        if "implausible_inputs" in run:
+            implausible = run["implausible_inputs"] or []
+            shown = "; ".join(f"{rv(w.get('key'), f'implausible_inputs[{i}].key')}: "
+                              f"{rv(w.get('message'), f'implausible_inputs[{i}].message')}"
+                              for i, w in enumerate(implausible) if isinstance(w, dict))
+            items.append(("vehicle values outside the plausibility envelope",
+                          shown or rv(implausible, "implausible_inputs")))
         for key, label in (("complete", "complete"), ("wall_time_s", "wall time [s]"), ("executor", "executor"),
                            ("jobs", "worker processes"),
                            ("point_timeout_s", "point timeout [s]"), ("points", "points"),
@@ -817,11 +859,14 @@ class RunReport:
         for ident, make in parts:   # in this order: later sections show what earlier ones did not
             html[ident] = make()
         titles = [(ident, _title_of(html[ident])) for ident, _ in parts]
-        body = self.header() + html["verdict"] + contents(titles[1:]) + "".join(html[i] for i, _ in parts[1:])
-        body += (f"<footer><p>crosswind-cwc {esc(TOOL_VERSION)} · report of <code>{esc(f.path.resolve())}</code> · "
-                 "self-contained: figures embedded, nothing loaded from elsewhere.</p></footer>")
-        title = f"CWC report: {f.vehicle.get('name', f.path.name)}" + ("" if f.complete else " (INCOMPLETE RUN)")
-        return document(title, body)
+        body = (self.header() + html["verdict"] + self.identification() + contents(titles[1:])
+                + "".join(html[i] for i, _ in parts[1:]))
+        body += (f"<footer>{end_marker(self.report_id)}<p>crosswind-cwc {esc(TOOL_VERSION)} · report of "
+                 f"<code>{esc(f.path.resolve())}</code> · self-contained: figures embedded, nothing loaded from "
+                 "elsewhere.</p></footer>")
+        vehicle = f.vehicle.get("name", f.path.name)
+        title = f"CWC report {self.report_id}: {vehicle}" + ("" if f.complete else " (INCOMPLETE RUN)")
+        return document(title, body, print_page_style(self.report_id, str(vehicle)))
 
 
 def _aggregates_realisations(name) -> bool:
@@ -918,13 +963,14 @@ def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
 
 
-def build_report(folder: RunFolder, max_time_histories: int = MAX_TIME_HISTORY_FIGURES) -> str:
+def build_report(folder: RunFolder, max_time_histories: int = MAX_TIME_HISTORY_FIGURES,
+                 issuer: ReportIssuer | None = None) -> str:
     """The HTML page of a run read by :func:`assessment.report.run_folder.read_run`."""
-    return RunReport(folder, max_time_histories).build()
+    return RunReport(folder, max_time_histories, issuer).build()
 
 
 def write_report(results_dir, out=None, *, allow_incomplete: bool = False,
-                 max_time_histories: int = MAX_TIME_HISTORY_FIGURES) -> Path:
+                 max_time_histories: int = MAX_TIME_HISTORY_FIGURES, issuer: ReportIssuer | None = None) -> Path:
     """Write the report of a run as one self-contained HTML file.
 
     Parameters
@@ -937,6 +983,8 @@ def write_report(results_dir, out=None, *, allow_incomplete: bool = False,
         Report a run that did not finish (marked incomplete throughout) instead of refusing it.
     max_time_histories : int
         Time-history figures embedded at most.
+    issuer : assessment.report.issuer.ReportIssuer, optional
+        Who issues the report (organisation, author, approver, ...); empty fields are shown as "not given".
 
     Returns
     -------
@@ -950,5 +998,5 @@ def write_report(results_dir, out=None, *, allow_incomplete: bool = False,
     """
     folder = read_run(results_dir, allow_incomplete=allow_incomplete)
     target = Path(out) if out is not None else folder.path / "report.html"
-    write_page(target, build_report(folder, max_time_histories))
+    write_page(target, build_report(folder, max_time_histories, issuer))
     return target

@@ -47,6 +47,7 @@ class PageCheck:
     screenshot_png: bytes = b""
     pdf: bytes = b""
     print_media_sections: int = 0                   # sections with break-before: page under print media
+    page_rules: list = field(default_factory=list)  # the @page rules as the browser parsed them (cssText)
 
 
 class _Pipe:
@@ -154,6 +155,9 @@ def check_page(url: str, selectors=(), executable: str | None = None, timeout: f
         out.print_media_sections = evaluate(
             "JSON.stringify([...document.querySelectorAll('section')].filter(s => "
             "getComputedStyle(s).breakBefore === 'page').length)")
+        out.page_rules = evaluate(
+            "JSON.stringify([...document.styleSheets].flatMap(s => [...s.cssRules]).filter(r => r instanceof "
+            "CSSPageRule).map(r => r.cssText))")
         pipe.send("Emulation.setEmulatedMedia", {"media": ""}, session=session)
         out.pdf = base64.b64decode(pipe.send("Page.printToPDF", {"printBackground": True, "preferCSSPageSize": True},
                                              session=session, timeout=timeout)["data"])

@@ -61,7 +61,13 @@ def test_run_report_renders_and_prints(request, report_of, browser, tmp_path, ki
     folder = request.getfixturevalue(f"{kind}_run")
     html_file = tmp_path / "report.html"
     html_file.write_text(report_of(folder))
-    assert_renders(html_file, browser, f"report-{kind}")
+    check = assert_renders(html_file, browser, f"report-{kind}")
+    # the printed pages' running header and footer, as Chromium parsed them (an unsupported margin rule would be
+    # dropped from the parsed sheet): the report identifier at the top, "page x of y" at the bottom
+    report_id = re.search(r'id="end-of-report">End of report (\S+)\.<', html_file.read_text()).group(1)
+    margins = [r for r in check.page_rules if "@top-left" in r]
+    assert len(margins) == 1 and f'content: "Report {report_id}"' in margins[0], check.page_rules
+    assert '@bottom-right { content: "page " counter(page) " of " counter(pages)' in margins[0]
 
 
 def test_comparison_renders_and_prints(steady_run, stochastic_run, browser, tmp_path):
