@@ -20,6 +20,8 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from vehicles.records import STANDARD_GRAVITY
+
 
 ENVELOPE_SOURCE = ("crosswind-cwc plausibility envelope: a choice of this tool (not a standard's limit), "
                    "wide enough for main-line railway vehicles, narrow enough to catch a wrong unit")
@@ -95,6 +97,15 @@ def _per_gear_mass(vehicle) -> float:
     return vehicle.mechanics.total_mass / 2 / 1000.0
 
 
+def _wheel_load_kn(vehicle) -> float | None:
+    """Static load of one wheel, the vehicle's weight over all its wheels [kN]; the multibody block gives the
+    number of wheelsets (the five-mass model lumps them: None without it)."""
+    if vehicle.multibody is None:
+        return None
+    wheels = 2 * 2 * vehicle.multibody.wheelsets_per_bogie
+    return vehicle.mechanics.total_mass * STANDARD_GRAVITY / wheels / 1000.0
+
+
 def _frequency(stiffness: float, mass: float) -> float:
     return math.sqrt(stiffness / mass) / (2 * math.pi) if stiffness > 0 and mass > 0 else 0.0
 
@@ -152,6 +163,8 @@ ENVELOPE: tuple[Envelope, ...] = (
              f"one light wheelset to three motored ones; {_UNIT_MASS}", _mech("wheelset.mass")),
     Envelope("mechanics (all masses)", "static load per running gear (vehicle mass / 2)", "t", 3.0, 80.0,
              "a light two-axle wagon to a six-axle locomotive at 25 t per axle", _per_gear_mass),
+    Envelope("mechanics (all masses), multibody.wheelsets_per_bogie", "static wheel load", "kN", 10.0, 140.0,
+             "an empty wagon at 2 t per axle to 25 t per axle (123 kN), with a margin", _wheel_load_kn),
     Envelope("mechanics.car_body.height_cog", "car-body centre of gravity above rail", "m", 0.8, 3.2,
              f"a low-floor wagon to a double-deck coach or a high load, below a loading gauge's 4-5 m; "
              f"{_UNIT_LENGTH}", _mech("car_body.height_cog")),

@@ -133,3 +133,10 @@ def test_docs_list_every_envelope():
 def test_an_envelope_record_is_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         ENVELOPE[0].low = 0.0
+
+
+def test_the_wheel_load_is_the_seeds_for_the_ngt_like_car():
+    """The NGT-like car's masses are chosen to give the seed's static wheel load of 57 727 N (its file says so)."""
+    vehicle = load_vehicle(shipped_inputs("vehicles")["ngt_like_intermediate"]).vehicle
+    wheel_load = next(e for e in ENVELOPE if e.quantity == "static wheel load").value(vehicle)
+    assert abs(wheel_load - 57.727) < 0.005
