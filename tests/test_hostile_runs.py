@@ -44,11 +44,11 @@ def _interrupt_at(monkeypatch, where):
     """Make the run raise KeyboardInterrupt (what the CLI's SIGTERM handler and Ctrl-C raise) at ``where``."""
     import yaml
 
-    import run_cwc
     from assessment import cwc, store
+    from assessment.commands import run as main_command
     from wind import records
     if where == "parsing the options":
-        monkeypatch.setattr(run_cwc, "build_parser", _raise_interrupt)
+        monkeypatch.setattr(main_command, "parser", _raise_interrupt)
     elif where == "loading the inputs":
         monkeypatch.setattr(records, "read_yaml", _raise_interrupt)
     elif where == "selecting the engine module":

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 import run_cwc
+from assessment.commands.copy_inputs import SHIPPED_OPTIONS
 from assessment.resources import doc, docs_dir, resolve_doc_paths, shipped_inputs
 from tests.installed_checks import SUBCOMMANDS, main as installed_checks, paths_in
 
@@ -85,7 +86,7 @@ def test_a_file_of_a_shipped_name_in_the_folder_wins(tmp_path, monkeypatch):
 def test_copy_inputs_lists_what_can_be_named(capsys):
     assert run_cwc.main(["copy-inputs", "--list"]) == 0
     listing = capsys.readouterr().out
-    for kind, option in run_cwc.SHIPPED_OPTIONS.items():
+    for kind, option in SHIPPED_OPTIONS.items():
         assert f"({option} NAME):" in listing
         for name, path in shipped_inputs(kind).items():
             assert f"  {name:28s} {path}" in listing and path.is_file()
