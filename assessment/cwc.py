@@ -141,7 +141,8 @@ class PointsInternalError(PointsError):
 
 def default_jobs(scenario) -> int:
     """Worker processes of a run unless the caller says: every CPU, but one in-process worker on the
-    static steady path, whose points take ~20 ms each while starting a worker costs more."""
+    static steady path, whose points cost less than starting a worker process (docs/benchmarks.md, "Five-mass
+    CWC, static and transient")."""
     if not wind_model(scenario.wind_model).transient_only and scenario.solver.method == "static":
         return 1
     return available_cpus()
@@ -150,7 +151,8 @@ def default_jobs(scenario) -> int:
 def select_exudyn_module(fast: bool) -> None:
     """Make this process and every worker it starts load the same Exudyn module.
 
-    Production runs use the module without range checks (8-15 % faster), chosen by
+    Production runs use the module without range checks (faster: docs/benchmarks.md, "Five-mass CWC, static
+    and transient"), chosen by
     ``EXUDYN_MODULE=fast`` before the first import (``fast``). When exudyn is imported already (an
     interactive session, a test process), that module stays and the environment is set to match it,
     so that spawned workers load the same one: normal and fast module differ in the last bits, and
@@ -178,7 +180,7 @@ def exudyn_module() -> str:
 
 def prepare_workers(scenario, start_method: str) -> None:
     """Before starting workers: the matching Exudyn module (:func:`select_exudyn_module`) and, with
-    ``fork``, the model's modules imported once (saves ~1 s of start-up per worker)."""
+    ``fork``, the model's modules imported once (so that no worker imports them anew)."""
     select_exudyn_module(fast=False)
     if start_method == "fork":
         from assessment.filtering import _signal

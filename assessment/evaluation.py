@@ -37,8 +37,8 @@ log = logging.getLogger(__name__)
 ESTIMATE_MODEL = "quasi_static"
 """Model whose static path gives the quasi-static first guess of every transient search and the search
 bracket of models without a static path: the quasi-static equilibrium (docs/quasi-static.md), within
-0.07 m/s of the five-mass model's static critical wind speed and microseconds per solve instead of
-milliseconds."""
+0.07 m/s of the five-mass model's static critical wind speed, from a numpy solve where the Exudyn models solve
+their system (docs/benchmarks.md, "Quasi-static CWC")."""
 
 
 def running_gear_names(n_gears: int) -> tuple:
@@ -286,10 +286,10 @@ class QuasiStaticGuess:
         """(u_qs, dS/du at u_qs) [m/s, 1/(m/s)], or None when S does not reach the limit.
 
         S grows about like a power of u, so the root is sought on log S over log u: from the middle of the
-        wind model's bracket around the steady-wind static root (microseconds per solve, no synthesis),
+        wind model's bracket around the steady-wind static root (numpy solves, no synthesis),
         a first step with S ~ u^2 (the loads of eq. (1)-(2)), at least 0.5 % long, then secant steps; the
         slope at the root is p S / u with the exponent p of the last secant (always a measured one).
-        3-4 evaluations of S where a bracketed search needed five or six; a secant that does not converge
+        3-4 evaluations of S where a bracketed search needs five or six; a secant that does not converge
         hands over to the bracketed search."""
         found = self._power_law_root(search)
         return found if found is not None else self._bracketed_guess(search)
@@ -372,9 +372,9 @@ def _peaks(values: np.ndarray, start: int, separation: int, count: int) -> list:
 def _quasi_static_start(case, vehicle_data, scenario, ctx: PointContext, a_q_ms2: float):
     """(guess, slope) of :class:`QuasiStaticGuess` for a transient point, or None.
 
-    The static equilibria come from :data:`ESTIMATE_MODEL` for every model: microseconds per solve, where
-    the five-mass model's own static solves made half the cost of its guess (0.3 s per stochastic search,
-    against two 0.6 s runs); the guess only starts the secant steps, which correct the difference.
+    The static equilibria come from :data:`ESTIMATE_MODEL` for every model: a numpy solve, where the model's
+    own static solutions would make a large part of a search's cost (docs/benchmarks.md, "The stochastic CWC
+    after the cost work"); the guess only starts the secant steps, which correct the difference.
     """
     with open_point_case(vehicle_data, scenario, ctx.train_speed_ms, a_q_ms2, model=ESTIMATE_MODEL) as other:
         estimate_ctx = PointContext(ctx.aerodynamics, scenario, ctx.train_speed_ms, ctx.wind_angle_rad,

@@ -32,7 +32,7 @@ FILTER_SOURCE = ("2 Hz: EN 14067-6 as quoted by Heckmann & Grether 2015 sec. 4; 
 
 
 def _signal():
-    """scipy.signal, imported on first use (its import takes ~1-2 s; static runs never need it)."""
+    """scipy.signal, imported on first use (its import is slow, and static runs never need it)."""
     from scipy import signal
     return signal
 

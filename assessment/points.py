@@ -87,7 +87,7 @@ def _profile_hashes(vehicle_data: VehicleData) -> dict:
 
 _RECORDS: dict = {}
 """Records rebuilt in this process, per inputs text (every point of a run carries the same inputs, and
-rebuilding them with the strict checks costs tens of milliseconds)."""
+rebuilding them with the strict checks would repeat the same work for every point)."""
 
 
 def _records(inp: dict):

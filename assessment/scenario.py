@@ -25,8 +25,8 @@ MAX_LIST_ENTRIES = 10_000
 """Most entries of ``train_speeds_kmh`` and of ``a_q_ms2`` (as many as a command-line range may give)."""
 MAX_SWEEP_POINTS = 10_000
 """Most points of one run: train speeds x a_q values (x realisations for the stochastic model). Every point
-carries its complete inputs (about 50 kB in memory and 20 ms to hash), so a larger study is split into
-several runs."""
+carries its complete inputs (about 50 kB in memory, hashed for its record: docs/benchmarks.md, "Sweep
+engine"), so a larger study is split into several runs."""
 
 
 @dataclass(frozen=True)
@@ -52,7 +52,7 @@ class SearchSettings:
         "they bracket the limit, the interpolation error bound 2 |u - u_a| |u - u_b| / u is within "
         "wind_speed_tolerance_ms and the unloading error it implies (bound times the secant's slope) within "
         "unloading_tolerance, and both runs read their maximum at the same run, running gear and instant "
-        "(about 2.2 instead of 2.9 runs per stochastic point); false: the result is always a run's wind speed",
+        "(fewer runs per stochastic point: docs/benchmarks.md); false: the result is always a run's wind speed",
         True)
     cheaper_model_guess: bool = spec(
         "-", "with quasi_static_guess, on a model that names a cheaper transient model of the same vehicle (the "

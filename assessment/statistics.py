@@ -92,7 +92,7 @@ class MeanWithInterval:
 def _student_t(values, confidence, rng, n_resamples):
     n = values.size
     std = float(np.std(values, ddof=1))
-    from scipy import stats  # scipy.stats takes ~1 s to import; only aggregation needs it
+    from scipy import stats  # scipy.stats is slow to import; only aggregation needs it
     half = stats.t.ppf(0.5 + confidence / 2.0, n - 1) * std / math.sqrt(n)
     mean = float(np.mean(values))
     return mean - half, mean + half

@@ -8,11 +8,11 @@ stable ``point_id``; ``evaluate(point) -> dict`` is a top-level (picklable, impo
   described below), :class:`InProcess`, or Dask (:mod:`assessment.dask_executor`, imported only when
   chosen). Every executor runs :func:`evaluate_outcome` and hands the outcomes back to this process,
   which writes the records, so a run means the same whichever executor computed it.
-* **Processes, not threads** (measured on the project machine: Exudyn's threads gave 0 %, processes 1.94x on
-  2 cores), through :class:`concurrent.futures.ProcessPoolExecutor`.
+* **Processes, not threads** (Exudyn's own threads gain nothing on these models, processes scale with the
+  cores: docs/benchmarks.md, "Sweep engine"), through :class:`concurrent.futures.ProcessPoolExecutor`.
 * **Start method** (:data:`DEFAULT_START_METHOD`, the one default of the tool): ``fork`` on Linux, so
-  that workers start with the caller's modules already imported (about 1-2 s per worker saved, the
-  cost of importing numpy, scipy and Exudyn anew); ``spawn`` elsewhere, where fork is unavailable or
+  that workers start with the caller's modules already imported (no worker imports numpy, scipy and
+  Exudyn anew); ``spawn`` elsewhere, where fork is unavailable or
   unsafe. A spawned worker is a fresh interpreter, like a new CLI run, so its result cannot depend on
   state of the parent; a forked one inherits it (the callers here build no Exudyn system before the
   sweep, and results are identical for any start method, tested). With spawn, ``evaluate`` must live

@@ -69,7 +69,8 @@ class Run:
     history: object              # wind.loads.LoadHistory
     wind: object
     """The wind at each running gear, (n_gears, n_t) [m/s], or a function that computes it: only the time-history
-    files read it (:attr:`wind_at_gears_ms`), and the turbulent wind costs a third of a run's load synthesis."""
+    files read it (:attr:`wind_at_gears_ms`), and synthesising the turbulent wind there is a sizeable part of a
+    run's load synthesis (docs/benchmarks.md, "A run without element sensors")."""
     end_time_s: float
 
     @functools.cached_property

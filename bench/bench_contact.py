@@ -12,7 +12,7 @@ Measures (median of ``--repeats`` runs, all in one process so ratios are compara
     The wall time of the model with 1 + SHADOWS shadows minus the one with 1 shadow, over the
     difference of the evaluations counted by the compiled evaluators themselves, is the cost of
     one evaluation inside Exudyn, interface included. (The first extra connector of any kind raises
-    the Newton iterations of this model from 1.30 to about 1.58 per step, hence one shadow in both
+    the Newton iterations of this model per step (docs/benchmarks.md), hence one shadow in both
     runs; 8 more shadows add a few per cent of Newton iterations, whose other system work is
     charged to the contact, so the figure errs on the high side);
   - share of the run: the test model minus the same model with the contact replaced by a built-in

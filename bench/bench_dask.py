@@ -23,7 +23,8 @@ reported (the machine is shared; docs/benchmarks.md). Printed: JSON on stdout.
    Orders compared: the tasks in the random order of the draw, and longest first with perfect
    knowledge of every task's time (the most any ordering could give).
 
-Run: ``python bench/bench_dask.py [--repeats 3] [--realisations 8]`` (10-60 minutes here, by the load).
+Run: ``python bench/bench_dask.py [--repeats 3] [--realisations 8]`` (a long run, by the machine's load:
+docs/benchmarks.md, "Dask executor against local processes").
 """
 import argparse
 import datetime

@@ -14,7 +14,8 @@ machine is shared, the CPU load of other processes during each run is recorded f
 (machine busy time minus this process tree's CPU time). Printed JSON: the median wall times,
 the speed-up ``median(jobs=1) / median(jobs=N)`` measured in this run, and the store+progress overhead,
 both as measured inside the engine (time the parent spent writing records and lines, divided by the
-run's wall time) and as the difference of the medians (noisier: the machine's spread is a few %).
+run's wall time) and as the difference of the medians (noisier, by the machine's spread:
+docs/benchmarks.md, "Variability of this machine").
 
 ``--evaluate module:function`` and ``--points-json`` (a JSON list of point dicts with ``point_id``)
 make it reusable for real workloads, e.g. a 16-point transient five-mass sweep.

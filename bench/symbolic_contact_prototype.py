@@ -3,7 +3,8 @@
 Measured alternative to the Python user function (see docs/contact.md, performance). Exudyn 1.13
 symbolic expressions are trees without common-subexpression reuse: every reference to an
 intermediate (the normal force in the creep saturation, the saturation factor in all six load
-components) re-evaluates its whole subtree, so this law costs hundreds of microseconds per call.
+components) re-evaluates its whole subtree, so this law costs far more per call than the Python law
+(docs/benchmarks.md, "Wheel-rail contact element").
 
 The law written once for Python floats and for Exudyn symbolic expressions:
 

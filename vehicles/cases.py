@@ -45,8 +45,8 @@ def _solver_messages_off():
 def _refreshing_jacobian(pre_step, min_age_steps: int):
     """The pre-step function followed by :attr:`ExudynCase.JACOBIAN_REFRESH_STEPS`' rule. It reads the solver
     that ``SolveDynamic`` stores in ``mbs.sys["dynamicSolver"]`` before it starts: its iteration counters
-    (``it.newtonSteps``: the iterations of the step before) and its request flag (``conv``). About 1 us per
-    step."""
+    (``it.newtonSteps``: the iterations of the step before) and its request flag (``conv``): a few attribute
+    reads and a comparison per step (docs/benchmarks.md, "A run without element sensors")."""
     step, refreshed, it, conv = 0, -min_age_steps, None, None
 
     def refreshing(mbs, t):
@@ -136,8 +136,8 @@ class ExudynCase:
         ti.generalizedAlpha.spectralRadius = self.solver.spectral_radius
         ti.newton.useModifiedNewton = True
         # a new Jacobian as soon as an iteration contracts the residual by less than 10x (Exudyn's default
-        # 0.5 keeps a stale one through bump-stop contacts: 3.4 instead of 1.7 Newton iterations per step,
-        # 25 % more time, results equal to 1e-6 in dQ/Q0; docs/benchmarks.md)
+        # 0.5 keeps a stale one through bump-stop contacts: more Newton iterations per step for results equal
+        # to 1e-6 in dQ/Q0; docs/benchmarks.md, "The stochastic CWC after the cost work")
         ti.newton.modifiedNewtonContractivity = 0.1
         ti.newton.relativeTolerance = self.newton_relative_tolerance
         ti.newton.absoluteTolerance = self.solver.newton_absolute_tolerance
@@ -338,16 +338,17 @@ class FiveMassCase(ExudynCase):
     """Within 1.5-3.4e-4 in dQ/Q0 of 5 ms with tight Newton tolerances (turbulent 110 s runs near the critical
     wind at 140-400 km/h; at most 0.006 m/s of u_cr; tests check 300 km/h)."""
     DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-3
-    """Within 5e-6 in dQ/Q0 of 1e-8 over turbulent 110 s runs (30x below the 20 ms step's error); against 1e-5,
-    10 820 instead of 11 571 Newton iterations and 2 instead of 119 Jacobians in such a run, 0.88x the time
-    (docs/benchmarks.md)."""
+    """Within 5e-6 in dQ/Q0 of 1e-8 over turbulent 110 s runs (30x below the 20 ms step's error); against 1e-5
+    such a run takes fewer Newton iterations and far fewer Jacobians (docs/benchmarks.md, "The stochastic CWC
+    after the cost work")."""
     JACOBIAN_REFRESH_STEPS = 10
     """A Jacobian from the start of a turbulent run contracts by only about 0.1 per iteration once the wind has
-    moved the vehicle (lateral bump stops closing, the car body shifted and rolled), so every step took two
-    iterations; refreshed after a two-iteration step, at most every 10 steps, a step takes 1.07 iterations
-    for about 140 Jacobians per 110 s run (5500 steps), 0.88x the time, with the same tolerances: the results
-    move by up to 7e-6 in dQ/Q0 (8 turbulent runs at 120-400 km/h), both rules staying within 5e-6 of runs at
-    a relative tolerance of 1e-8 (docs/benchmarks.md)."""
+    moved the vehicle (lateral bump stops closing, the car body shifted and rolled), so with Exudyn's rule alone
+    every step takes two iterations; refreshed after a two-iteration step, at most every 10 steps, nearly every
+    step takes one, which saves more than the refreshed Jacobians cost (the interval's table in
+    docs/benchmarks.md, "A run without element sensors, with a refreshed Jacobian"). The tolerances are the same:
+    the results move by up to 7e-6 in dQ/Q0 (8 turbulent runs at 120-400 km/h), both rules staying within 5e-6
+    of runs at a relative tolerance of 1e-8."""
 
     restarts = True
 
@@ -429,8 +430,8 @@ class FiveMassCase(ExudynCase):
 
         The difference from the run of its own decays like the slowest mode of the model linearised at the loaded
         equilibrium: the lateral bump stops the wind closes slow it down (default coach: 0.39 1/s at its critical
-        wind against 0.65 1/s at rest). Measured on turbulent runs the decay rates were 0.39, 0.13 and 0.30 1/s
-        for the three shipped vehicles, whose linearised rates are 0.39, 0.141 and 0.28 1/s. Ten time constants
+        wind against 0.65 1/s at rest). On turbulent runs the difference decays at 0.39, 0.13 and 0.30 1/s for
+        the three shipped vehicles, whose linearised rates are 0.39, 0.141 and 0.28 1/s. Ten time constants
         (25.6 s on the default coach) bring the filtered unloading within 2e-6 of the full run's for wind speeds
         10 % below to 10 % above (largest seen 1.2e-6; tests/vehicles/test_restart.py); the 20 ms step's own
         error is 1.5-3.4e-4. Infinite when a mode does not decay.

@@ -53,7 +53,8 @@ def bump_stop_force(x: Any, stop: BumpStop, maximum: Callable = max, select: Cal
     select : callable, optional
         ``select(condition, if_true, if_false)``: when given, each direction's sum of hinges is evaluated
         only beyond its gap (``exudyn.symbolic.IfThenElse`` in a symbolic user function, which then skips
-        the hinges while the stop is open: half the cost of the law's evaluation, see docs/benchmarks.md).
+        the hinges while the stop is open, so an open stop costs one comparison; docs/benchmarks.md, "Bogie
+        supports, anti-roll bar in the secondary element").
         The value is the same: every hinge of a direction is zero up to its gap.
 
     Returns

@@ -75,7 +75,7 @@ class SolverSettings:
     spectral_radius: float = spec("-", "generalized-alpha spectral radius", 0.8, min=0.0, max=1.0)
     newton_relative_tolerance: float | None = spec(
         "-", "transient: Newton relative tolerance; null takes the model's default (five-mass 1e-3: within 5e-6 "
-        "in dQ/Q0 of 1e-8 over a turbulent run, 30x below the time step's error; multibody 1e-5; see tests)", None,
+        "in dQ/Q0 of 1e-8 over a turbulent run, 30x below the time step's error; multibody 1e-3; see tests)", None,
         min_exclusive=0.0, max=1e-2)
     newton_absolute_tolerance: float = spec("-", "Newton absolute tolerance (scaled forces)", 0.1,
                                             min_exclusive=0.0, max=10.0)

@@ -8,7 +8,8 @@ the equilibrium of the fixed wheelset under its primary stage's force and moment
 (:func:`rail_wrench`). The bogie's longitudinal, pitch and yaw motion, which the model holds, are held by
 stiff springs in the same primary element (:data:`BOGIE_SUPPORT_FREQUENCY_HZ`) rather than by constraints,
 and the anti-roll bar is part of the secondary element's roll stiffness: fewer items and no algebraic
-equations per bogie (with the bump-stop law of :func:`_stage_law`, 0.6x the time of a run; docs/benchmarks.md).
+equations per bogie, so a run costs less (with the bump-stop law of :func:`_stage_law`; docs/benchmarks.md,
+"Bogie supports, anti-roll bar in the secondary element").
 
 Two options build parts of the model element by element instead, as the independent checks of the default
 structure (tests): ``wheelset_bodies=True`` builds the wheelsets as rigid bodies held by rigid joints (Q from
@@ -224,9 +225,10 @@ def _stage_law(stiffness, damping, offset, stage, maximum, select=None):
     read (set a stage's law again to change them). Terms with a zero coefficient are left out. With
     ``select``, each stop's hinges are evaluated only beyond its gap, and a stop's whole force only where a
     bound of its deflections (|u_y|; |u_z| + b |theta_x| for both vertical stops) exceeds its smaller gap: a
-    symbolic law evaluates each node of its expression at every use, so the closed stops' terms, which
-    appear twice (force and roll moment) per side, cost a sixth of a run without that outer test
-    (docs/benchmarks.md). The values are the same: a stop's force is zero inside its gaps.
+    symbolic law evaluates each node of its expression at every use, so without that outer test the closed
+    stops' terms, which appear twice (force and roll moment) per side, are evaluated at every step although
+    they are zero (docs/benchmarks.md, "A run without element sensors"). The values are the same: a stop's
+    force is zero inside its gaps.
     """
     k = [float(stiffness[i, i]) for i in range(6)]
     d = [float(damping[i, i]) for i in range(6)]
@@ -274,7 +276,8 @@ def _stage(mbs, handles, name, stage, bodies, positions, x, preload, symbolic, e
     would add a spurious couple). ``extra`` (2 x 6: stiffness and damping per element coordinate) is added
     to the lumped diagonal: the bogie supports in the primary element, the anti-roll bar's roll stiffness in
     the secondary one. A stage with bump stops gets them in the element's law (:func:`_stage_law`, one user
-    function per element: 1.2x faster than one element per stop). A ``ground_fixed`` primary element (its
+    function per element, cheaper than one element per stop: docs/benchmarks.md, "The stochastic CWC after
+    the cost work"). A ``ground_fixed`` primary element (its
     first marker a track point) also records its law for :func:`primary_outputs`.
     """
     n, b = stage.elements_per_side, stage.lateral_semi_spacing
@@ -329,8 +332,9 @@ PRIMARY_OUTPUTS = (exu.OutputVariableType.ForceLocal, exu.OutputVariableType.Tor
 PRIMARY_NODE_OUTPUTS = (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t)
 """Outputs of a bogie's node that the transient runs record, in :func:`primary_outputs`' argument order. A node
 sensor copies the node's coordinates; a sensor of an element output evaluates the element once per output, so
-the four :data:`PRIMARY_OUTPUTS` of both primary elements cost 15 % of a run and the two node outputs of both
-bogies about 1 % (docs/benchmarks.md)."""
+recording the two node outputs of both bogies and replaying the element afterwards (:func:`primary_outputs`)
+costs a run far less than recording the four :data:`PRIMARY_OUTPUTS` of both primary elements
+(docs/benchmarks.md, "A run without element sensors")."""
 
 
 @dataclass
@@ -375,7 +379,8 @@ def primary_outputs(handles: FiveMassHandles, gear: int, coordinates, velocities
     """
     replay = handles.primary_replays[gear]
     shape = np.shape(coordinates)[:-1] + (3,)
-    # component-first arrays (3, n): every operation below runs on contiguous rows (3x faster than (n, 3))
+    # component-first arrays (3, n): every operation below runs on contiguous rows, faster than on the columns
+    # of (n, 3) (docs/benchmarks.md, "A run without element sensors")
     q = np.ascontiguousarray(np.asarray(coordinates, dtype=float).reshape(-1, 6).T)
     q_t = np.ascontiguousarray(np.asarray(velocities, dtype=float).reshape(-1, 6).T)
     cosines, sines = np.cos(q[3:]), np.sin(q[3:])

@@ -57,9 +57,10 @@ def load_updater(set_load: Callable, force_load: int, torque_load: int, history:
     -------
     callable
         ``pre_step(mbs, t) -> True``. Exudyn calls it with t at the end of the step; the resultant
-        loads are interpolated linearly on the history grid (plain lists: about 10x cheaper than
-        numpy per call). At a grid time (the histories are built on the model's time grid) the grid
-        values are applied as they are, without the interpolation's arithmetic.
+        loads are interpolated linearly on the history grid (plain lists: a call per step on a few
+        values, where Python floats are cheaper than numpy's small-array calls). At a grid time (the
+        histories are built on the model's time grid) the grid values are applied as they are, without
+        the interpolation's arithmetic.
     """
     t0, dt = float(history.time_s[0]), history.step_s
     n = len(history.time_s)

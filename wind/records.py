@@ -50,8 +50,9 @@ MAX_DEPTH = 50
 """Deepest nesting of a YAML document, aliases expanded (the records nest about 5 levels)."""
 MAX_NODES = 50_000
 """Most values (scalars, lists, mappings, keys) of a YAML document, also with its aliases expanded: room for
-the longest lists of a scenario (10000 train speeds, 10000 a_q values); the YAML reader takes some 0.1 ms
-per value, so that a document is refused within seconds."""
+the longest lists of a scenario (10000 train speeds, 10000 a_q values), and few enough that the YAML reader,
+whose time grows with the number of values, refuses a larger document within seconds (docs/benchmarks.md,
+"Reading inputs")."""
 _MAX_INT_BITS = 1000
 """Integers beyond 2**1000 (about 1e301) are refused: they cannot become floats."""
 

@@ -222,7 +222,8 @@ def animate_end_view(view: dict, gif_path, exaggeration: float = 3.0, frame_peri
     -----
     The axes, labels and title are drawn once; each frame restores them and draws only the bodies and the
     clock (blitting), and Pillow (matplotlib's own dependency) writes the frames. Matplotlib's
-    ``PillowWriter`` renders the whole figure for every frame, about ten times slower here.
+    ``PillowWriter`` renders the whole figure for every frame, which is much slower (docs/benchmarks.md,
+    "The end-view animation").
     """
     import matplotlib.pyplot as plt
     from matplotlib.patches import Polygon

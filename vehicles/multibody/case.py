@@ -33,7 +33,8 @@ _N_RIGHT = OUTPUTS.index("n_right")
 _Y_RIGHT = OUTPUTS.index("y_right")
 
 _TABLES: dict = {}
-"""Contact tables of this process, per profile setup (building one takes about 1-2 s)."""
+"""Contact tables of this process, per profile setup (a table costs more to build than the rest of a case:
+docs/benchmarks.md, "Multibody car, one 110 s stochastic run")."""
 
 
 def _profile(name: str, kind: str, base: Path | None, gauge_side: str):
@@ -176,11 +177,11 @@ class MultibodyCase(ExudynCase):
     a search of this one (``search.cheaper_model_guess``)."""
     DEFAULT_NEWTON_RELATIVE_TOLERANCE = 1e-3
     """Within 2e-6 in dQ/Q0 of 1e-8 over 110 s stochastic runs near the critical wind (rigid and IRW at 300 km/h,
-    rigid at 160 km/h), 15-30x below the 10 ms step's own error; against 1e-5 about 2.1 instead of 3.0 Newton
-    iterations per step and half the Jacobians (the convergence table in docs/multibody.md sec. 5)."""
+    rigid at 160 km/h), 15-30x below the 10 ms step's own error; against 1e-5 a run takes fewer Newton iterations
+    per step and fewer Jacobians (the convergence table in docs/multibody.md sec. 5)."""
     ADAPT_INITIAL_RESIDUAL = False
-    """Exudyn's default (True) accepted diverged steps as converged when a wheel crossed the contact-point jump
-    of S1002 / UIC 60 within a step (docs/multibody.md sec. 4); with False such a step fails and Exudyn
+    """Exudyn's default (True) accepts a diverged step as converged when a wheel crosses the contact-point jump
+    of S1002 / UIC 60 within the step (docs/multibody.md sec. 4); with False such a step fails and Exudyn
     halves it."""
 
     def __init__(self, vehicle, settings: CaseSettings, symbolic: bool = True, backend: str = "auto",
@@ -353,8 +354,8 @@ class MultibodyCase(ExudynCase):
         The default car's slowest mode decays at 0.65 1/s at rest and at 0.33 1/s under the wind near its
         critical speed (the lateral bump stops closed), so the settling is about 31 s there; the restart tests
         (tests/vehicles/multibody/test_restart.py) measure the filtered unloading against the full run's after
-        it. The linearisation is the model's own (``ComputeLinearizedSystem`` of the Exudyn system), a few tens
-        of milliseconds; a measured decay would need extra runs per point."""
+        it. The linearisation is the model's own (``ComputeLinearizedSystem`` of the Exudyn system), far cheaper
+        than the extra runs per point a measured decay would need."""
         return super().restart_settling_s(front, rear)
 
     def _channels(self, run, times) -> dict:

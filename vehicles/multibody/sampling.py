@@ -239,7 +239,7 @@ class Sampler:
 
     def __call__(self, mbs, t):
         if self.it is None:
-            self.it = mbs.sys["dynamicSolver"].it      # the running solver's iteration data (about 0.3 us a read)
+            self.it = mbs.sys["dynamicSolver"].it      # the running solver's iteration data, looked up once
         step = self.it.currentStepSize
         if step < self.case.time_step_s * (1 - 1e-9):
             self.reduced_steps += 1

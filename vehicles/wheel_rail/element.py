@@ -135,8 +135,7 @@ class WheelLoads(NamedTuple):
 def wheel_loads(mbs, handles: ContactHandles) -> WheelLoads:
     """Current per-wheel forces of the connector element: N, Q and Y of the right and left wheel.
 
-    The first two fields are the normal forces (right, left), as this function returned before
-    the law had the per-wheel Q and Y outputs.
+    The fields are the normal forces, then Q, then Y, each (right, left).
     """
     f = handles.evaluate(*connector_state(mbs, handles))
     return WheelLoads(*f[6:12])
