@@ -13,7 +13,7 @@ Usage (defaults: the shipped vehicle and scenario, output in results/):
     python run_cwc.py sensitivity --param KEY.PATH[,KEY.PATH...] [--rel-step 0.05] --out DIR
     python run_cwc.py optimise --param KEY.PATH=LO:HI [--param ...] --out DIR
 
-Exit codes (assessment/exit_codes.py): 0 success; 2 input error (the message names the file, the key
+Exit codes (assessment/settings/exit_codes.py): 0 success; 2 input error (the message names the file, the key
 path or the option and what was expected; also an output folder that the run could not write, that is
 in use, or not empty without --resume/--force); 3 some points have no valid critical wind speed (see
 their status and reason in cwc.csv); 4 internal error (rerun with --debug for a traceback); 130
@@ -37,10 +37,10 @@ import signal
 import sys
 import traceback
 
-from assessment import checkpoints
+from assessment.runs import checkpoints
 from assessment.commands import MAIN, SUBCOMMANDS
 from assessment.commands.options import CommandState, print_error, prog as program_name
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 
 
 
@@ -95,9 +95,9 @@ def _dispatch(argv, state):
                         format="%(levelname)s %(name)s: %(message)s")
     os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
     os.environ.setdefault("MPLBACKEND", "Agg")
-    from assessment.cwc import PointsEnvironmentError, PointsInternalError, select_exudyn_module
-    from assessment.store import SweepInputError
-    from assessment.sweep import SweepInterrupted
+    from assessment.runs.cwc import PointsEnvironmentError, PointsInternalError, select_exudyn_module
+    from assessment.runs.store import SweepInputError
+    from assessment.runs.sweep import SweepInterrupted
     from wind.records import InputError
     if command is MAIN:
         select_exudyn_module(fast=not debug)   # production runs: Exudyn's module without range checks
@@ -120,7 +120,7 @@ def _dispatch(argv, state):
                     "once the cause is gone")
         return ExitCode.ENVIRONMENT
     except OSError as err:
-        from assessment.exit_codes import ENVIRONMENT_ERRNOS
+        from assessment.settings.exit_codes import ENVIRONMENT_ERRNOS
         if err.errno not in ENVIRONMENT_ERRNOS:
             return _internal_error(prog, err, debug)
         where = f" {str(err.filename)!r}" if err.filename else ""

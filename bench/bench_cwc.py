@@ -20,9 +20,9 @@ os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 
 import numpy as np
 
-from assessment.cwc import characteristic_wind_curve
-from assessment.evaluation import open_point_case
-from assessment.inputs import load_inputs
+from assessment.runs.cwc import characteristic_wind_curve
+from assessment.search.evaluation import open_point_case
+from assessment.io.inputs import load_inputs
 from wind.histories import time_grid
 from wind.loads import LoadHistory, load_ramp, steady_loads
 

@@ -52,8 +52,8 @@ if "--blas-default" not in sys.argv:
         os.environ[_name] = "1"
 
 import run_cwc
-from assessment.dask_executor import DaskExecutor, local_cluster
-from assessment.sweep import run_sweep
+from assessment.runs.dask_executor import DaskExecutor, local_cluster
+from assessment.runs.sweep import run_sweep
 from bench.bench_sweep import _empty_point, machine
 from bench.bench_transient_sweep import SPEEDS
 from bench.sweep_workloads import exudyn_bodies

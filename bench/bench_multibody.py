@@ -21,9 +21,9 @@ os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 
 import numpy as np
 
-from assessment.evaluation import PointModel
-from assessment.resources import data_file
-from assessment.scenario import Scenario
+from assessment.search.evaluation import PointModel
+from assessment.settings.resources import data_file
+from assessment.settings.scenario import Scenario
 from vehicles.contract import CaseSettings
 from vehicles.loading import load_updater
 from vehicles.multibody.case import MultibodyCase

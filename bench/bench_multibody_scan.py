@@ -57,14 +57,14 @@ every evaluation stays at the limit."""
 
 
 def _inputs(vehicle: str | None, wind: str):
-    from assessment.inputs import Overrides, load_inputs
-    from assessment.resources import data_file
+    from assessment.io.inputs import Overrides, load_inputs
+    from assessment.settings.resources import data_file
     file = None if vehicle is None else (vehicle if Path(vehicle).exists() else data_file("vehicles", vehicle))
     return load_inputs(vehicle_file=file, overrides=Overrides(model="multibody", wind=wind, a_q_ms2=(0.0,)))
 
 
 def _estimate(inp, speed_kmh: float, realisation: int) -> float:
-    from assessment.evaluation import PointModel, _quasi_static_start, open_point_case
+    from assessment.search.evaluation import PointModel, _quasi_static_start, open_point_case
     from wind.units import kmh_to_ms
     v = kmh_to_ms(speed_kmh)
     with open_point_case(inp.vehicle, inp.scenario, v, 0.0) as case:
@@ -73,7 +73,7 @@ def _estimate(inp, speed_kmh: float, realisation: int) -> float:
 
 
 def _evaluate(inp, speed_kmh, winds, realisation, time_step_s=None):
-    from assessment.evaluation import PointModel, open_point_case
+    from assessment.search.evaluation import PointModel, open_point_case
     from vehicles.contract import SimulationError
     from wind.units import kmh_to_ms
     scenario = inp.scenario

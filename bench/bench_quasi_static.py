@@ -2,7 +2,7 @@
 """Benchmark: the quasi-static CWC (15 train speeds, one a_q) and the same points of the five-mass model.
 
 Times the computation only (inputs loaded once, no files written): the critical wind speed of every
-point by ``assessment.evaluation.evaluate_point``, as the sweep engine's in-process worker calls it.
+point by ``assessment.search.evaluation.evaluate_point``, as the sweep engine's in-process worker calls it.
 Prints JSON: medians of ``--repeats`` runs (wall seconds), model evaluations per point, the largest
 difference of the two models' critical wind speeds, and the machine. Run:
 ``python bench/bench_quasi_static.py [--repeats 5] [--aq 0.5]``.
@@ -20,8 +20,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 
-from assessment.evaluation import evaluate_point
-from assessment.inputs import load_inputs
+from assessment.search.evaluation import evaluate_point
+from assessment.io.inputs import load_inputs
 
 
 def curve(inputs, model):

@@ -22,8 +22,8 @@ os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(name, "1")
 
-from assessment.inputs import Overrides, load_inputs
-from assessment.store import prepare
+from assessment.io.inputs import Overrides, load_inputs
+from assessment.runs.store import prepare
 from assessment.studies.sensitivity import sensitivity_study
 
 PARAMETERS = ("mechanics.car_body.mass", "mechanics.car_body.height_cog", "mechanics.bogie.mass",

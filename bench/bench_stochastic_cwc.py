@@ -97,7 +97,7 @@ def summary(run: dict) -> dict:
 def scenario_with(tmp: Path, name: str, **search) -> Path:
     """The shipped default scenario with ``search`` settings changed (reference curves made absolute)."""
     sys.path.insert(0, str(ROOT))
-    from assessment.resources import default_scenario_file
+    from assessment.settings.resources import default_scenario_file
     source = default_scenario_file()
     data = yaml.safe_load(source.read_text())
     data["search"].update(search)

@@ -36,9 +36,9 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from assessment.progress import Progress
-from assessment.store import prepare
-from assessment.sweep import run_sweep
+from assessment.runs.progress import Progress
+from assessment.runs.store import prepare
+from assessment.runs.sweep import run_sweep
 
 
 def numpy_work(point):
@@ -140,7 +140,7 @@ def _stdout_to_stderr():
 
 def unit_costs(n_records=200, n_updates=100_000):
     """Cost of one atomic record write (incl. fsyncs) [ms] and of one progress update [us]."""
-    from assessment.store import PointRecord
+    from assessment.runs.store import PointRecord
     with tempfile.TemporaryDirectory() as tmp, open(os.devnull, "w") as devnull:
         store = prepare(Path(tmp) / "out")
         records = [PointRecord(point_id=f"u{i:04d}", inputs_sha256="0" * 64, status="ok",

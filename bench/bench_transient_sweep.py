@@ -38,9 +38,9 @@ import os, sys, time, dataclasses
 sys.path.insert(0, {root!r})
 os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 from wind.records import load_record
-from assessment.scenario import Scenario
+from assessment.settings.scenario import Scenario
 from vehicles.records import load_vehicle
-from assessment.evaluation import evaluate_point
+from assessment.search.evaluation import evaluate_point
 v = load_vehicle({root!r} + "/assessment/data/vehicles/ice3_intermediate.yaml")
 s = load_record(Scenario, {root!r} + "/assessment/data/scenarios/default.yaml")
 s = dataclasses.replace(s, solver=dataclasses.replace(s.solver, method="transient"))

@@ -20,12 +20,12 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
 
-from assessment.cwc import prepare_workers
-from assessment.evaluation import PointModel, evaluate_point, open_point_case
-from assessment.points import assemble_curve, evaluate_sweep_point, sweep_points
-from assessment.resources import default_scenario_file, default_vehicle_file
-from assessment.scenario import Scenario
-from assessment.sweep import run_sweep
+from assessment.runs.cwc import prepare_workers
+from assessment.search.evaluation import PointModel, evaluate_point, open_point_case
+from assessment.runs.points import assemble_curve, evaluate_sweep_point, sweep_points
+from assessment.settings.resources import default_scenario_file, default_vehicle_file
+from assessment.settings.scenario import Scenario
+from assessment.runs.sweep import run_sweep
 from vehicles.records import load_vehicle
 from wind.records import load_record
 from wind.units import kmh_to_ms

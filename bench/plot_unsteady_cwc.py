@@ -28,8 +28,8 @@ RUNS = {  # name -> (CLI wind model, turbulence.load_fluctuation or None, label)
 def _scenario_file(out_root, load_fluctuation):
     """The default scenario with turbulence.load_fluctuation set, written beside the runs."""
     import yaml
-    from assessment.resources import default_scenario_file
-    from assessment.scenario import Scenario
+    from assessment.settings.resources import default_scenario_file
+    from assessment.settings.scenario import Scenario
     from wind.records import dump_record, load_record
 
     base = load_record(Scenario, default_scenario_file())

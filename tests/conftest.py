@@ -17,8 +17,8 @@ def dask_cluster():
     pytest.importorskip("distributed")
     import exudyn  # noqa: F401
 
-    from assessment.cwc import select_exudyn_module
-    from assessment.dask_executor import local_cluster
+    from assessment.runs.cwc import select_exudyn_module
+    from assessment.runs.dask_executor import local_cluster
     select_exudyn_module(fast=False)
     cluster = local_cluster(2, worker_retries=1)
     yield cluster

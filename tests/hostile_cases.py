@@ -18,7 +18,7 @@ import traceback
 from pathlib import Path
 
 import run_cwc
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 
 VEHICLE = data_file("vehicles", "ice3_intermediate.yaml")
 SCENARIO = data_file("scenarios", "default.yaml")

@@ -8,7 +8,7 @@ import yaml
 from PIL import Image
 
 import run_cwc
-from assessment.resources import default_scenario_file
+from assessment.settings.resources import default_scenario_file
 from vehicles.multibody.views import read_solution_file
 
 END_S = 4.0
@@ -98,13 +98,13 @@ def test_a_folder_that_is_not_empty_is_refused(tmp_path, capsys):
 
 
 def test_a_failed_run_exits_3_and_says_so(tmp_path, capsys, monkeypatch):
-    import assessment.animation
+    import assessment.io.animation
     from vehicles.contract import SimulationError
 
     def failing(*args, **kwargs):
         raise SimulationError("dynamic solver failed: overturned")
 
-    monkeypatch.setattr(assessment.animation, "animate", failing)
+    monkeypatch.setattr(assessment.io.animation, "animate", failing)
     assert run_cwc.main(["animate", "--speed-kmh", "300", "--wind-speed", "25", "--out", str(tmp_path / "o")]) == 3
     err = capsys.readouterr().err
     assert "the run failed: dynamic solver failed: overturned" in err and "--wind-speed" in err

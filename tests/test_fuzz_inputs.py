@@ -10,7 +10,7 @@ import random
 import pytest
 import yaml
 
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 import run_cwc
 from wind.records import read_yaml
 

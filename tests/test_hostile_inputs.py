@@ -553,7 +553,7 @@ def _main_code(argv):
 
 
 def test_a_failed_write_leaves_no_temp_file(tmp_path, monkeypatch):
-    from assessment import outputs
+    from assessment.io import outputs
     target = tmp_path / "cwc.csv"
     target.write_text("old")
 

@@ -1,6 +1,6 @@
 """SIGINT and SIGTERM outside the sweep, sent to a real command-line process (class 5).
 
-The test hook of assessment/checkpoints.py (``CROSSWIND_TEST_PAUSE_AT=<stage>``) makes the process pause at
+The test hook of assessment/runs/checkpoints.py (``CROSSWIND_TEST_PAUSE_AT=<stage>``) makes the process pause at
 a named stage; the test waits for its "paused at" line and sends the signal there, so that the moment is
 exact. Each case must end with exit code 130 and one line naming the stage, no traceback, and a folder
 that does not look complete; where a store exists, the message says how to resume, and the resumed run
@@ -65,7 +65,7 @@ def test_a_signal_outside_the_sweep_ends_with_one_line_and_exit_130(tmp_path, st
 
 
 def test_the_hook_does_nothing_without_its_variable(monkeypatch):
-    from assessment import checkpoints
+    from assessment.runs import checkpoints
     monkeypatch.delenv(checkpoints.PAUSE_ENV, raising=False)
     t0 = time.monotonic()
     for stage in checkpoints.STAGES:

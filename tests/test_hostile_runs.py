@@ -44,7 +44,7 @@ def _interrupt_at(monkeypatch, where):
     """Make the run raise KeyboardInterrupt (what the CLI's SIGTERM handler and Ctrl-C raise) at ``where``."""
     import yaml
 
-    from assessment import cwc, store
+    from assessment.runs import cwc, store
     from assessment.commands import run as main_command
     from wind import records
     if where == "parsing the options":
@@ -124,7 +124,7 @@ def test_resume_after_an_interrupt_between_cwc_csv_and_run_json(tmp_path, monkey
 # class 6: --force over a finished run, interrupted
 
 def _force_interrupt(monkeypatch, where):
-    from assessment import points, store
+    from assessment.runs import points, store
     if where == "clearing the old store":
         monkeypatch.setattr(store.ResultStore, "clear", _raise_interrupt)
     elif where == "removing the old cwc.csv":
@@ -223,7 +223,7 @@ def base_run(tmp_path_factory):
 
 def _forged(record_path, change):
     """A record edited and given a matching checksum (the checksum finds damage, not intent)."""
-    from assessment.store import canonical_json, sha256_hex
+    from assessment.runs.store import canonical_json, sha256_hex
     data = json.loads(record_path.read_text())
     body = {k: v for k, v in data.items() if k != "record_sha256"}
     change(body)

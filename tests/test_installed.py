@@ -10,7 +10,7 @@ import pytest
 
 import run_cwc
 from assessment.commands.copy_inputs import SHIPPED_OPTIONS
-from assessment.resources import doc, docs_dir, resolve_doc_paths, shipped_inputs
+from assessment.settings.resources import doc, docs_dir, resolve_doc_paths, shipped_inputs
 from tests.installed_checks import SUBCOMMANDS, main as installed_checks, paths_in
 
 ROOT = Path(__file__).resolve().parents[1]

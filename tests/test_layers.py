@@ -100,17 +100,18 @@ def violations(modules, table):
 
 def test_every_import_points_down():
     table = layer_table()
-    assert len(set(table.values())) == 7
+    assert len(set(table.values())) == 11
     assert violations(project_modules(), table) == []
 
 
 def test_a_planted_wrong_way_import_is_found(tmp_path):
     modules = project_modules()
     planted = tmp_path / "unloading.py"
-    planted.write_text((ROOT / "assessment" / "unloading.py").read_text() + "\nfrom assessment.cwc import CWCResult\n")
-    modules["assessment.unloading"] = planted
+    source = (ROOT / "assessment" / "criterion" / "unloading.py").read_text()
+    planted.write_text(source + "\nfrom assessment.runs.cwc import CWCResult\n")
+    modules["assessment.criterion.unloading"] = planted
     found = violations(modules, layer_table())
-    assert found == ["assessment.unloading (layer 4) imports assessment.cwc (layer 6)"]
+    assert found == ["assessment.criterion.unloading (layer 4) imports assessment.runs.cwc (layer 8)"]
 
 
 def test_an_unlisted_module_is_found():
@@ -124,8 +125,8 @@ def test_exudyn_outside_its_layer_is_found(tmp_path):
     modules = project_modules()
     planted = tmp_path / "search.py"
     planted.write_text("import exudyn\n")
-    modules["assessment.search"] = planted
-    assert violations(modules, layer_table()) == ["assessment.search (layer 4) imports exudyn; only layer 3 may"]
+    modules["assessment.search.roots"] = planted
+    assert violations(modules, layer_table()) == ["assessment.search.roots (layer 7) imports exudyn; only layer 3 may"]
 
 
 BLOCKED = """
@@ -134,8 +135,8 @@ sys.modules["exudyn"] = None
 import importlib
 for name in {names!r}:
     importlib.import_module(name)
-import assessment.search
-res = assessment.search.critical_wind_speed(lambda u: 0.9 * (u / 33.0) ** 2)
+import assessment.search.roots
+res = assessment.search.roots.critical_wind_speed(lambda u: 0.9 * (u / 33.0) ** 2)
 assert res.ok and abs(res.wind_speed_ms - 33.0) < 0.01
 try:
     import vehicles.cases

@@ -4,10 +4,10 @@ import dataclasses
 import pytest
 import yaml
 
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 from wind.records import InputError, as_dict, from_mapping, load_record, read_yaml
-from assessment.reference import ReferenceCurve
-from assessment.scenario import Scenario
+from assessment.criterion.reference import ReferenceCurve
+from assessment.settings.scenario import Scenario
 from vehicles.records import Vehicle, load_vehicle
 
 VEHICLE = data_file("vehicles", "ice3_intermediate.yaml")

@@ -16,8 +16,8 @@ import pytest
 import yaml
 
 import run_cwc
-from assessment.exit_codes import ExitCode
-from assessment.resources import data_file
+from assessment.settings.exit_codes import ExitCode
+from assessment.settings.resources import data_file
 
 FAST = ["--speeds-kmh", "200,300", "--aq", "0", "--no-plot", "--jobs", "1", "--quiet"]
 
@@ -88,7 +88,7 @@ def test_resume_with_a_damaged_run_record_is_refused(tmp_path, capsys, damage):
 
 
 def test_a_full_disk_is_an_environment_error_naming_the_file_and_resume_completes(tmp_path, capsys, monkeypatch):
-    from assessment import store
+    from assessment.runs import store
     reference = tmp_path / "ref"
     assert run_cwc.main(FAST + ["--out", str(reference)]) == 0
     out = tmp_path / "o"
@@ -114,7 +114,7 @@ def test_a_full_disk_is_an_environment_error_naming_the_file_and_resume_complete
 
 
 def test_a_write_error_names_the_file_not_its_temp_file(tmp_path, monkeypatch):
-    from assessment import outputs
+    from assessment.io import outputs
     target = tmp_path / "cwc.csv"
 
     def full(src, dst):       # a failed rename names its source: the temp file, removed right after
@@ -171,8 +171,7 @@ def test_a_really_full_disk_exits_5_and_the_copied_folder_resumes(tmp_path, caps
 
 
 def test_a_worker_that_cannot_write_its_time_histories_exits_5(tmp_path, capsys, monkeypatch):
-    from assessment import evaluation
-
+    from assessment.search import evaluation
     def full(path, *args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
     monkeypatch.setattr(evaluation, "write_time_histories", full)

@@ -127,7 +127,7 @@ def test_run_json_names_the_contact_law_implementation_of_a_model_with_wheel_rai
     """The multibody car's wheel-rail contact law runs compiled or as its Python twin (equal to
     round-off); run.json says which: the compiled one when built, Python when the environment variable
     switches it off; None for the models without contact."""
-    from assessment.outputs import contact_backend
+    from assessment.io.outputs import contact_backend
     from vehicles.wheel_rail import fast
     monkeypatch.delenv(fast.BACKEND_VARIABLE, raising=False)
     assert contact_backend("multibody") == ("compiled" if fast.compiled_built() else "python")
@@ -139,7 +139,7 @@ def test_run_json_names_the_contact_law_implementation_of_a_model_with_wheel_rai
 def test_copy_inputs_copies_the_shipped_inputs_and_keeps_edited_copies(tmp_path, capsys):
     """copy-inputs writes every shipped input file (loadable: a run reads the copied vehicle and scenario);
     a second call overwrites nothing, and says which files it kept."""
-    from assessment.resources import data_dir
+    from assessment.settings.resources import data_dir
     folder = tmp_path / "inputs"
     assert run_cwc.main(["copy-inputs", str(folder)]) == 0
     shipped = sorted(p.relative_to(data_dir()) for p in data_dir().rglob("*.yaml"))
@@ -185,7 +185,7 @@ def test_the_end_of_a_run_says_what_it_found_and_one_wall_time(tmp_path, capsys)
 def test_version_prints_the_tools_and_exudyns_version(capsys):
     from importlib.metadata import version
 
-    from assessment.version import TOOL_VERSION
+    from assessment.settings.version import TOOL_VERSION
     assert run_cwc.main(["--version"]) == 0
     assert capsys.readouterr().out.strip() == f"run_cwc.py {TOOL_VERSION} (exudyn {version('exudyn')})"
 

@@ -225,14 +225,14 @@ class ExudynCase:
 
     retries_with_reduced_step = False
     """A failed transient run may be repeated with a reduced time step (:meth:`reduced_time_step`;
-    ``assessment.evaluation.RETRY_STEP_FACTOR``). Set by models whose output sampling does not depend on the step
+    ``assessment.search.evaluation.RETRY_STEP_FACTOR``). Set by models whose output sampling does not depend on the step
     (the multibody car); the five-mass model records every step, and its restart states and windows assume its
     own step, so it keeps a failure a failure."""
 
     @contextlib.contextmanager
     def reduced_time_step(self, factor: float = 0.5):
         """The case's transient runs with their time step times ``factor`` inside the block (the retry of a failed
-        run, ``assessment.evaluation.PointModel.transient``); the load histories are interpolated between their
+        run, ``assessment.search.evaluation.PointModel.transient``); the load histories are interpolated between their
         grid times. A model that samples its outputs on its own period (the multibody car) keeps its output grid;
         one that records every step returns the finer grid."""
         before = self.time_step_s

@@ -18,7 +18,7 @@ A model may also *restart* a run (``restarts`` true; the five-mass model and the
 and can start a run at such a state (``start``), simulating only from its instant on. A run started from the
 state of a run under other loads forgets that state within ``restart_settling_s(front, rear)`` (the model's
 estimate near constant half-car loads): from there on it is the run under its own loads. The assessment uses
-this to rerun only the windows of a run where its maximum can lie (``assessment.reruns``).
+this to rerun only the windows of a run where its maximum can lie (``assessment.search.reruns``).
 
 A model may name a *cheaper model* of the same vehicle (``first_guess_model``, a registered model name; the
 multibody car names the five-mass model): the search of a transient point then starts at that model's critical

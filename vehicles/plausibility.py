@@ -4,7 +4,7 @@ The records (``vehicles.records``) refuse what no model can run (a negative mass
 cannot stand). A car-body mass of 47.8 passes them, and the model then computes a critical wind speed for a
 47.8 kg car body: a result without a word, when the data meant 47.8 t. This module holds the second line:
 a table of physical envelopes (:data:`ENVELOPE`), each with its reason, and :func:`check_vehicle`, which lists
-every value outside its envelope. The assessment warns about each (``assessment.inputs``); ``--strict``
+every value outside its envelope. The assessment warns about each (``assessment.io.inputs``); ``--strict``
 makes them errors.
 
 The envelopes are a choice of this tool, not limits of a standard: wide enough for every main-line vehicle we

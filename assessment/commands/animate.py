@@ -5,7 +5,7 @@ import argparse
 import math
 import sys
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import prog, doc, shown, Parser, integer, file_path, file_options, new_output_folder
 
 NAME = 'animate'
@@ -14,7 +14,7 @@ NAME = 'animate'
 
 def parser():
     """Options of ``run_cwc.py animate``."""
-    from assessment.wind_models import WIND_MODELS
+    from assessment.settings.wind_models import WIND_MODELS
     from vehicles.registry import MODELS
 
     def positive(text):
@@ -56,8 +56,8 @@ def parser():
 
 
 def run(args, state=None):
-    from assessment.animation import animate
-    from assessment.inputs import Overrides, load_inputs
+    from assessment.io.animation import animate
+    from assessment.io.inputs import Overrides, load_inputs
     new_output_folder(args)
     overrides = Overrides(model=args.model, method="transient", train_speeds_kmh=(args.speed_kmh,),
                           a_q_ms2=None if args.aq is None else (args.aq,), wind_angle_deg=args.wind_angle_deg,

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import prog, doc, Parser, file_path
 
 NAME = 'compare'

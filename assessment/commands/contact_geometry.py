@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import prog, Parser, file_path
 
 NAME = 'contact-geometry'
@@ -44,7 +44,7 @@ def prepare_argv(argv):
 def run(args, state=None):
     import json
 
-    from assessment.contact_geometry import contact_geometry, lateral_range_mm
+    from assessment.io.contact_geometry import contact_geometry, lateral_range_mm
     summary = contact_geometry(args.out, lateral_range_mm(args.y_mm), wheel=args.wheel, rail=args.rail,
                                rail_gauge_side=args.rail_gauge_side, gauge_mm=args.gauge_mm,
                                flange_back_mm=args.flange_back_mm, radius_mm=args.radius_mm,

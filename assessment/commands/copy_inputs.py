@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import prog, Parser, file_path
 
 NAME = 'copy-inputs'
@@ -30,7 +30,7 @@ SHIPPED_OPTIONS = {"vehicles": "--vehicle", "aero": "--aero", "scenarios": "--sc
 
 def shipped_listing() -> str:
     """The shipped inputs by kind: the option, the names, the files."""
-    from assessment.resources import INPUT_KINDS, shipped_inputs
+    from assessment.settings.resources import INPUT_KINDS, shipped_inputs
     lines = []
     for kind, what in INPUT_KINDS.items():
         lines.append(f"{what} ({SHIPPED_OPTIONS[kind]} NAME):")
@@ -39,8 +39,8 @@ def shipped_listing() -> str:
 
 
 def run(args, state=None):
-    from assessment.outputs import check_output_folder
-    from assessment.resources import copy_inputs
+    from assessment.io.outputs import check_output_folder
+    from assessment.settings.resources import copy_inputs
     from wind.records import InputError
     if args.list:
         print(shipped_listing())

@@ -11,7 +11,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 
 MAX_RANGE_POINTS = 10_000
 """Most values a START:STOP:STEP or 'a,b,c' option may give (the scenario's lists have the same bound)."""
@@ -27,16 +27,17 @@ def prog() -> str:
 
 
 def doc(page: str) -> str:
-    """Where a documentation page is on this installation (``assessment.resources.doc``)."""
-    from assessment.resources import doc
+    """Where a documentation page is on this installation (``assessment.settings.resources.doc``)."""
+    from assessment.settings.resources import doc
     return doc(page)
 
 
 def input_file(kind: str):
-    """An input file option that also takes the name of a shipped input (``assessment.resources.shipped_input``):
+    """An input file option that also takes the name of a shipped input
+    (``assessment.settings.resources.shipped_input``):
     an existing file is taken as it is; a shipped name gives the shipped file; anything else is refused,
     naming the shipped ones."""
-    from assessment.resources import INPUT_KINDS, shipped_input, shipped_inputs
+    from assessment.settings.resources import INPUT_KINDS, shipped_input, shipped_inputs
 
     def parse(text):
         path = file_path(text)
@@ -211,7 +212,7 @@ def angle_range(text):
 
 def file_options(p) -> None:
     """--vehicle, --aero, --scenario: a file, or the name of a shipped one."""
-    from assessment.resources import shipped_inputs
+    from assessment.settings.resources import shipped_inputs
     p.add_argument("--vehicle", type=input_file("vehicles"), help="vehicle YAML file, or a shipped vehicle's name ("
                    + ", ".join(shipped_inputs("vehicles")) + "; default: ice3_intermediate, an ICE 3-like coach)")
     p.add_argument("--aero", type=input_file("aero"), help="aerodynamic coefficient YAML, or a shipped one's name "
@@ -238,7 +239,7 @@ def input_options(p, method: bool = True, aq_help: str = "a_q values [m/s^2], e.
 def version_text() -> str:
     """The tool's version and the installed Exudyn's (from the package metadata: no import of Exudyn)."""
     from importlib.metadata import PackageNotFoundError, version
-    from assessment.version import TOOL_VERSION
+    from assessment.settings.version import TOOL_VERSION
     try:
         exudyn = version("exudyn")
     except PackageNotFoundError:
@@ -276,7 +277,7 @@ def new_folder_options(p, figure: str) -> None:
 
 def new_output_folder(args):
     """Refuse an output folder that holds files unless --force (the studies' results replace its own)."""
-    from assessment.outputs import check_output_folder
+    from assessment.io.outputs import check_output_folder
     from wind.records import InputError
     check_output_folder(args.out)
     if args.out.is_dir() and any(args.out.iterdir()) and not args.force:
@@ -284,8 +285,8 @@ def new_output_folder(args):
 
 
 def print_error(text: str) -> None:
-    """One message on stderr, its documentation paths resolved (``assessment.resources.resolve_doc_paths``)."""
-    from assessment.resources import resolve_doc_paths
+    """One message on stderr, its documentation paths resolved (``assessment.settings.resources.resolve_doc_paths``)."""
+    from assessment.settings.resources import resolve_doc_paths
     print(resolve_doc_paths(text), file=sys.stderr)
 
 

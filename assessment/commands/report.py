@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import prog, doc, Parser, positive_int, file_path, issuer_options, issuer_of
 
 NAME = 'report'

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import prog, doc, input_file, Parser, file_path
 
 NAME = 'risk'

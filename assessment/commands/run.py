@@ -7,8 +7,8 @@ import sys
 import time
 from pathlib import Path
 
-from assessment import checkpoints
-from assessment.exit_codes import ExitCode
+from assessment.runs import checkpoints
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import (
     MAX_JOBS, prog, doc, input_file, Parser, positive_int, jobs, integer, file_path, seconds, input_options,
     version_text, issuer_options, issuer_of, CommandState,
@@ -21,8 +21,8 @@ DESCRIPTION = "Characteristic wind curve (CWC) of a railway vehicle under crossw
 
 def parser():
     """The main command's options."""
-    from assessment.sweep import DEFAULT_START_METHOD, START_METHODS
-    from assessment.wind_models import WIND_MODELS
+    from assessment.runs.sweep import DEFAULT_START_METHOD, START_METHODS
+    from assessment.settings.wind_models import WIND_MODELS
     from assessment.commands import SUBCOMMANDS
     p = Parser(prog=prog(), description=DESCRIPTION,
                epilog=f"subcommands ({prog()} NAME --help): " + ", ".join(SUBCOMMANDS))
@@ -72,7 +72,7 @@ def parser():
 
 def executor_of(args):
     """The executor the options ask for: None (local processes) or a DaskExecutor."""
-    from assessment.store import SweepInputError
+    from assessment.runs.store import SweepInputError
     if args.executor == "local":
         if args.scheduler is not None or args.dask_workers is not None:
             raise SweepInputError("--scheduler and --dask-workers need --executor dask")
@@ -80,18 +80,18 @@ def executor_of(args):
     if args.jobs is not None:
         raise SweepInputError("--jobs sets local worker processes; with --executor dask give --dask-workers N "
                               "or the cluster of --scheduler")
-    from assessment.dask_executor import DaskExecutor
+    from assessment.runs.dask_executor import DaskExecutor
     return DaskExecutor(scheduler=args.scheduler, n_workers=args.dask_workers, quiet=args.quiet, debug=args.debug)
 
 
 def run(args, state=None):
     """The main job; returns the exit code."""
-    from assessment.cwc import characteristic_wind_curve, preload_model
-    from assessment.inputs import Overrides, check_time_histories, load_inputs
-    from assessment.outputs import begin_outputs, check_output_folder, check_resume_inputs, summary, write_outputs
-    from assessment.points import QUIET_ENV
-    from assessment.progress import Progress
-    from assessment.store import prepare
+    from assessment.runs.cwc import characteristic_wind_curve, preload_model
+    from assessment.io.inputs import Overrides, check_time_histories, load_inputs
+    from assessment.io.outputs import begin_outputs, check_output_folder, check_resume_inputs, summary, write_outputs
+    from assessment.runs.points import QUIET_ENV
+    from assessment.runs.progress import Progress
+    from assessment.runs.store import prepare
 
     state = state or CommandState()
     t0 = time.perf_counter()

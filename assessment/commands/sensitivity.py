@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import prog, doc, Parser, jobs, file_path, positive_float, input_options
 
 NAME = 'sensitivity'
@@ -13,7 +13,7 @@ NAME = 'sensitivity'
 def parser():
     """Options of ``run_cwc.py sensitivity``."""
     from assessment.studies.sensitivity import DEFAULT_RELATIVE_STEP
-    from assessment.sweep import DEFAULT_START_METHOD, START_METHODS
+    from assessment.runs.sweep import DEFAULT_START_METHOD, START_METHODS
     p = Parser(prog=prog() + " sensitivity",
                 description="Central differences du_cr/dp and elasticities (p/u_cr) du_cr/dp of the critical wind "
                             "speed for vehicle, coefficient or scenario parameters; all perturbed points in one "
@@ -41,10 +41,10 @@ def parser():
 
 
 def run(args, state=None):
-    from assessment.inputs import Overrides, load_inputs
-    from assessment.outputs import check_output_folder
-    from assessment.progress import Progress
-    from assessment.store import prepare
+    from assessment.io.inputs import Overrides, load_inputs
+    from assessment.io.outputs import check_output_folder
+    from assessment.runs.progress import Progress
+    from assessment.runs.store import prepare
     from assessment.studies.sensitivity import plan_sensitivity, sensitivity_study, write_sensitivity
     check_output_folder(args.out, resume=args.resume, force=args.force)
     overrides = Overrides(model=args.model, method=args.method, train_speeds_kmh=args.speeds_kmh, a_q_ms2=args.aq)

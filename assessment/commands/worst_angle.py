@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 
-from assessment.exit_codes import ExitCode
+from assessment.settings.exit_codes import ExitCode
 from assessment.commands.options import (
     prog, doc, Parser, positive_float, angle_range, input_options, new_folder_options, new_output_folder,
 )
@@ -32,7 +32,7 @@ def parser():
 
 
 def run(args, state=None):
-    from assessment.inputs import Overrides, load_inputs
+    from assessment.io.inputs import Overrides, load_inputs
     from assessment.studies.wind_angle import REFERENCE_ANGLE_DEG, worst_angle_study, write_worst_angle
     new_output_folder(args)
     overrides = Overrides(model=args.model, train_speeds_kmh=args.speeds_kmh, a_q_ms2=args.aq)

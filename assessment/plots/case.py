@@ -1,6 +1,6 @@
 """Figure of one case's time histories (seed Fig. 16 and 17) from a time-history CSV of run_cwc.py.
 
-The title says which point it is: train speed v and a_q from the file's name (``assessment.points.point_id``,
+The title says which point it is: train speed v and a_q from the file's name (``assessment.runs.points.point_id``,
 e.g. ``aq0.500_v0300.00_r0007.csv``), the realisation of a stochastic point, and the mean wind speed the case ran
 at from the file's ``mean_wind_speed_ms`` column. Both legends lie below their axes, where they cover no curve;
 the assessed instant is a dot on the unloading with its value in the legend, not a text over the curves.
@@ -14,13 +14,13 @@ from typing import NamedTuple
 import numpy as np
 
 from assessment.plots.legends import legend_below
-from assessment.wind_models import AssessedInstant, largest_filtered_unloading, wind_model
+from assessment.settings.wind_models import AssessedInstant, largest_filtered_unloading, wind_model
 
 _GEARS = ("front", "rear")
 
 
 _POINT_NAME = re.compile(r"aq(m?)(\d+(?:\.\d+)?)_v(\d+(?:\.\d+)?)(?:_r(\d+))?")
-"""The name ``assessment.points.point_id`` gives a point's files (``m``: a negative a_q)."""
+"""The name ``assessment.runs.points.point_id`` gives a point's files (``m``: a negative a_q)."""
 
 
 class FilePoint(NamedTuple):
@@ -96,7 +96,7 @@ def time_history_instant(data, scenario=None) -> AssessedInstant:
     ----------
     data : numpy structured array
         The CSV of ``--time-histories`` (``numpy.genfromtxt(..., names=True)``).
-    scenario : assessment.scenario.Scenario, optional
+    scenario : assessment.settings.scenario.Scenario, optional
         With it, the instant the scenario's wind model reads its result at
         (``WindModel.assessed_instant``); without, the largest filtered unloading of all runs.
 
@@ -122,10 +122,10 @@ def plot_case_file(csv_path, limit=0.9, scenario=None):
     Parameters
     ----------
     csv_path : str or Path
-        File written by ``--time-histories`` (columns as in assessment.evaluation.write_time_histories).
+        File written by ``--time-histories`` (columns as in assessment.search.evaluation.write_time_histories).
     limit : float
         Unloading criterion drawn as a line [-].
-    scenario : assessment.scenario.Scenario, optional
+    scenario : assessment.settings.scenario.Scenario, optional
         The run's scenario: the figure shows the run and marks the instant its wind model reads the
         result at (gust and turbulence: the maximum after the assessment start; steady wind: the settled
         end); without it, the run and instant of the largest filtered unloading.

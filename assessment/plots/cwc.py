@@ -2,18 +2,18 @@
 
 :func:`plot_cwc` draws one run (one colour per a_q), :func:`plot_cwc_comparison` several runs on one
 axes (one colour per run, one marker and line style per a_q), e.g. the five-mass and a multibody model
-of one vehicle. A point is anything with the attributes of ``assessment.evaluation.CWCPoint`` that are
+of one vehicle. A point is anything with the attributes of ``assessment.search.evaluation.CWCPoint`` that are
 drawn (``train_speed_kmh``, ``a_q_ms2``, ``critical_wind_speed_ms``, ``status``, ``ci_low_ms``,
 ``ci_high_ms``, ``realisations``); a reference curve anything with those of
-``assessment.reference.ReferenceCurve``. Every label and the legend lie inside the figure: the legend
+``assessment.criterion.reference.ReferenceCurve``. Every label and the legend lie inside the figure: the legend
 goes below the axes, where it covers no point, and the figure grows with it.
 
 What the figure marks besides the curves:
 
 * points without a valid critical wind speed (``status`` not "ok"): a cross on the bottom axis at their train
   speed, in the colour of their a_q, legend "no valid u_cr" with their statuses;
-* points whose verdict is :data:`~assessment.reference.VERDICT_FAIL` (below their reference curve) or
-  :data:`~assessment.reference.VERDICT_NOT_COMPARABLE` (the curve holds another wind speed): a ring or a
+* points whose verdict is :data:`~assessment.criterion.reference.VERDICT_FAIL` (below their reference curve) or
+  :data:`~assessment.criterion.reference.VERDICT_NOT_COMPARABLE` (the curve holds another wind speed): a ring or a
   square around the point, one legend entry each. The verdicts are the result's own (``result.rows()``) or
   the points' ``verdict`` attribute (a report's points read from ``cwc.csv``);
 * the confidence interval of a stochastic mean: a band over the train speed where a curve has two or more
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from assessment.plots.legends import legend_below
-from assessment.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE
+from assessment.criterion.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE
 
 if TYPE_CHECKING:   # matplotlib is imported inside the functions
     from matplotlib.figure import Figure
@@ -216,7 +216,7 @@ def plot_cwc(result, ax=None, title: str | None = None) -> Figure:
 
     Parameters
     ----------
-    result : assessment.cwc.CWCResult
+    result : assessment.runs.cwc.CWCResult
         Or anything with ``points``, ``references`` and ``wind_speed_definition`` (optional: ``confidence``,
         ``rows()`` or points with a ``verdict``, ``vehicle``, ``run_id``).
     ax : matplotlib.axes.Axes, optional

@@ -4,23 +4,19 @@ The numbers come from ``vehicles.multibody.views`` (``contact_view``, ``end_view
 them and never imports Exudyn. Lateral positions are in the vehicle frame (y to the left); both figures
 are seen from behind, looking in the direction of travel, so the vehicle's left is on the page's left.
 
-The contact figure's numbers are written with it (:func:`save_contact_data`): a CSV of the drawn curves
-and points and a JSON file of the scalars beside it, which :func:`plot_contact_file` draws again.
+The contact figure's numbers are written by the model that makes them (``vehicles.multibody.views``,
+``save_contact_data``): a CSV of the drawn curves and points and a JSON file of the scalars beside it, which
+:func:`plot_contact_file` draws again.
 """
 from __future__ import annotations
 
-import csv
-import json
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 
 from assessment.plots.legends import figure_legend_below, tight_layout_above
+from vehicles.multibody.views import SIDES, load_contact_data
 
-SIDES = ("windward", "lee")
-CURVES = ("wheel_profile_m", "rail_profile_m")
 POINTS = ("point_m", "law_point_m")
 WINDOW_MM = (55.0, 30.0, -35.0, 22.0)
 """The part of the cross-section drawn around a contact point [mm]: towards the track centre, towards the
@@ -30,69 +26,6 @@ ARROW_MM = 14.0
 
 
 # -- contact (seed Fig. 18) ---------------------------------------------------------------------------------
-def save_contact_data(view: dict, csv_path, extra: dict | None = None) -> tuple[Path, Path]:
-    """Write a contact view's drawn numbers: curves and points as CSV, scalars as JSON beside it.
-
-    Parameters
-    ----------
-    view : dict
-        ``vehicles.multibody.views.contact_view``'s result.
-    csv_path : str or Path
-        The CSV file; the JSON file has the same name with ``.json``.
-    extra : dict, optional
-        More scalars for the title (e.g. ``gear``, ``unloading_filtered``, ``wind_speed_ms``).
-
-    Returns
-    -------
-    (Path, Path)
-        The CSV and the JSON file.
-
-    Notes
-    -----
-    CSV columns ``side, item, y_m, z_m``: ``item`` is ``wheel_profile`` or ``rail_profile`` (one row per
-    drawn point) or ``contact_point``, ``law_contact_point`` (one row each).
-    """
-    csv_path = Path(csv_path)
-    rows = []
-    for side in SIDES:
-        w = view["wheels"][side]
-        for key in CURVES:
-            rows += [(side, key[:-2], y, z) for y, z in w[key]]
-        rows.append((side, "contact_point", *w["point_m"]))
-        rows.append((side, "law_contact_point", *w["law_point_m"]))
-    scalars = {k: v for k, v in view.items() if k != "wheels"}
-    scalars["wheels"] = {side: {k: v for k, v in view["wheels"][side].items() if k not in CURVES}
-                         for side in SIDES}
-    scalars.update(extra or {})
-    json_path = csv_path.with_suffix(".json")
-    # each file complete or absent (an interrupted point leaves no half file), the JSON first: a CSV has its JSON
-    tmp = json_path.with_name(f".{json_path.name}.tmp")
-    tmp.write_text(json.dumps(scalars, indent=1) + "\n", encoding="utf-8")
-    os.replace(tmp, json_path)
-    tmp = csv_path.with_name(f".{csv_path.name}.tmp")
-    with tmp.open("w", newline="", encoding="utf-8") as f:
-        out = csv.writer(f)
-        out.writerow(("side", "item", "y_m", "z_m"))
-        out.writerows((s, i, f"{y:.9g}", f"{z:.9g}") for s, i, y, z in rows)
-    os.replace(tmp, csv_path)
-    return csv_path, json_path
-
-
-def load_contact_data(csv_path) -> dict:
-    """A contact view as :func:`save_contact_data` wrote it (the form ``plot_contact_view`` draws)."""
-    csv_path = Path(csv_path)
-    view = json.loads(csv_path.with_suffix(".json").read_text(encoding="utf-8"))
-    curves = {side: {key: [] for key in CURVES} for side in SIDES}
-    with csv_path.open(newline="", encoding="utf-8") as f:
-        for row in csv.DictReader(f):
-            key = f"{row['item']}_m"
-            if key in CURVES:
-                curves[row["side"]][key].append((float(row["y_m"]), float(row["z_m"])))
-    for side in SIDES:
-        view["wheels"][side].update(curves[side])
-    return view
-
-
 def angle_text(angle_rad: float) -> str:
     """How the figure writes a contact angle."""
     return f"γ = {angle_rad:.4f} rad ({math.degrees(angle_rad):.2f}°)"
@@ -104,7 +37,7 @@ def plot_contact_view(view: dict, title: str | None = None):
     Parameters
     ----------
     view : dict
-        ``vehicles.multibody.views.contact_view``'s result (or :func:`load_contact_data`'s), optionally
+        ``vehicles.multibody.views.contact_view``'s result (or ``load_contact_data``'s), optionally
         with ``gear``, ``unloading_filtered`` and ``wind_speed_ms`` for the title.
     title : str, optional
         Replaces the generated title.
@@ -174,7 +107,7 @@ def _draw_wheel(ax, w: dict, side: str, rail: str) -> None:
 
 
 def plot_contact_file(csv_path, title: str | None = None):
-    """:func:`plot_contact_view` of the files :func:`save_contact_data` wrote."""
+    """:func:`plot_contact_view` of the files ``vehicles.multibody.views.save_contact_data`` wrote."""
     return plot_contact_view(load_contact_data(csv_path), title)
 
 

@@ -21,7 +21,7 @@ from assessment.report.page import (
 )
 from assessment.report.run_folder import read_run
 from assessment.report.verdict import run_verdict
-from assessment.version import TOOL_VERSION
+from assessment.settings.version import TOOL_VERSION
 
 
 class _Absent:

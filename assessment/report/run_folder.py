@@ -2,7 +2,7 @@
 ``realisations.csv`` and the figures the run wrote; nothing is recomputed.
 
 A folder is a run when it holds ``run.json``; it is finished when that file says ``"complete": true``
-(``assessment.outputs``). An unfinished run is refused unless the caller accepts it (its report is
+(``assessment.io.outputs``). An unfinished run is refused unless the caller accepts it (its report is
 then marked incomplete throughout).
 """
 from __future__ import annotations
@@ -16,12 +16,12 @@ from pathlib import Path
 
 import yaml
 
-from assessment.outputs import RUN_FILE, file_sha256
-from assessment.reference import ReferenceCurve
+from assessment.io.outputs import RUN_FILE, file_sha256
+from assessment.criterion.reference import ReferenceCurve
 from wind.records import InputError, from_mapping
 
 POINT_FILE = re.compile(r"^aq(m?)(\d+(?:\.\d+)?)_v(\d+(?:\.\d+)?)(?:_r(\d+))?$")
-"""Time-history file stems (``assessment.points.point_id``): a_q, train speed, realisation."""
+"""Time-history file stems (``assessment.runs.points.point_id``): a_q, train speed, realisation."""
 
 
 def _float(text) -> float:

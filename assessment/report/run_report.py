@@ -30,7 +30,7 @@ from assessment.report.issuer import (
 )
 from assessment.report.run_folder import RunFolder, read_run
 from assessment.report.verdict import run_verdict
-from assessment.version import TOOL_VERSION
+from assessment.settings.version import TOOL_VERSION
 from wind.records import InputError, read_yaml
 
 MAX_TIME_HISTORY_FIGURES = 40
@@ -50,7 +50,7 @@ CONSTANT_INPUTS = {"air_density_kg_m3": "scenario.air_density", "reference_area_
                    "unloading_limit": "scenario.search.unloading_limit", "gravity_ms2": "scenario.gravity",
                    "contact_distance_m": "vehicle.mechanics.contact_distance",
                    "ramp_time_constant_s": "scenario.solver.ramp_time_constant_s"}
-"""run.json ``constants`` -> the input they come from (``assessment.outputs.constants``)."""
+"""run.json ``constants`` -> the input they come from (``assessment.io.outputs.constants``)."""
 
 CONSTANT_GROUPS = (
     ("filter", "Low-pass filter of the unloading (2 Hz)", "transient runs (every unsteady wind model, and steady wind "
@@ -80,9 +80,9 @@ def _record_class(kind: str):
         from wind.coefficients import AeroCoefficients
         return AeroCoefficients
     if kind == "scenario":
-        from assessment.scenario import Scenario
+        from assessment.settings.scenario import Scenario
         return Scenario
-    from assessment.reference import ReferenceCurve
+    from assessment.criterion.reference import ReferenceCurve
     return ReferenceCurve
 
 
@@ -173,7 +173,7 @@ class RunReport:
             if path is not None and not path.is_absolute():
                 return "warn", "not found from the current folder (the run recorded a relative path)"
             return "warn", "no longer exists"
-        from assessment.outputs import file_sha256
+        from assessment.io.outputs import file_sha256
         now = file_sha256(path)
         if recorded is None:
             return "info", "exists (the run recorded no sha256)"
@@ -206,7 +206,7 @@ class RunReport:
     def header(self) -> str:
         f, run = self.f, self.f.run
         vehicle = f.vehicle.get("name", "unknown vehicle")
-        from assessment.outputs import RUN_FILE
+        from assessment.io.outputs import RUN_FILE
         written = (f"{run['finished_utc']} (finished)" if run.get("finished_utc")
                    else _file_time(f.path / RUN_FILE))
         return ('<header class="top"><h1>Crosswind assessment: characteristic wind curve</h1>'
@@ -649,7 +649,7 @@ class RunReport:
         wind = f.scenario.get("wind_model", run.get("wind_model", ""))
         body = []
         try:
-            from assessment.wind_models import wind_model
+            from assessment.settings.wind_models import wind_model
             label = wind_model(wind).label
         except ValueError:
             label = "a wind model this tool version does not know"
@@ -823,7 +823,7 @@ class RunReport:
                          f'<span class="hash">{rv(entry.get("sha256"), f"input_files_sha256.{role}.sha256")}</span>',
                          badge(state, kind)])
         body.append(table(["input", "file", "sha256 at the run", "now"], rows, caption="Input files"))
-        from assessment.outputs import RUN_FILE
+        from assessment.io.outputs import RUN_FILE
         read = [(name, f.file_sha256(name)) for name in ("cwc.csv", "realisations.csv", "inputs.yaml", RUN_FILE)]
         body.append(f'<p class="note">This report was written {esc(_now())} by crosswind-cwc {esc(TOOL_VERSION)}'
                     " from the run's files " + ", ".join(f"<code>{esc(n)}</code> (sha256 <span class=\"hash\">"
@@ -871,7 +871,7 @@ class RunReport:
 
 def _aggregates_realisations(name) -> bool:
     """Whether a wind model averages realisations (the stochastic method); False for unknown names."""
-    from assessment.wind_models import WIND_MODELS
+    from assessment.settings.wind_models import WIND_MODELS
     entry = WIND_MODELS.get(name)
     return bool(entry and entry.aggregates_realisations)
 
@@ -882,7 +882,7 @@ def _count(n: int, noun: str) -> str:
 
 def _is_shipped(name: str) -> bool:
     """Whether a file is one of the inputs shipped with the tool (assessment/data)."""
-    from assessment.resources import data_dir
+    from assessment.settings.resources import data_dir
     try:
         return Path(name).resolve().is_relative_to(data_dir().resolve())
     except (OSError, ValueError):

@@ -2,7 +2,7 @@
 margin and where it occurs, the points without a result.
 
 The comparison itself is the run's (``reference_wind_speed_ms``, ``margin_ms`` and ``verdict`` of each
-row, ``assessment.reference.compare_point``); here it is summarised per reference curve and overall:
+row, ``assessment.criterion.reference.compare_point``); here it is summarised per reference curve and overall:
 
 * ``fail``: at least one point lies below its reference curve (margin < 0);
 * ``open``: no point lies below, but some points have no valid critical wind speed, so the curve is not
@@ -10,7 +10,7 @@ row, ``assessment.reference.compare_point``); here it is summarised per referenc
 * ``pass``: every point has a result and every compared point lies on or above its reference curve
   (points no curve applies to are listed as not compared);
 * ``not_comparable``: no point lies below, and the points a curve applies to could not be judged against it:
-  the curve holds another wind speed than the CWC, or does not say which (``assessment.reference``);
+  the curve holds another wind speed than the CWC, or does not say which (``assessment.criterion.reference``);
 * ``none``: no point could be compared (no reference curve for its a_q and wind angle, or outside the
   curve's speed range);
 * ``incomplete``: the run did not finish; there is no verdict.
@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from assessment.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, reference_for
+from assessment.criterion.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, reference_for
 from assessment.report.run_folder import ResultPoint
 
 STATES = ("pass", "fail", "open", "not_comparable", "none", "incomplete")
@@ -32,7 +32,7 @@ class CurveVerdict:
 
     Attributes
     ----------
-    curve : assessment.reference.ReferenceCurve
+    curve : assessment.criterion.reference.ReferenceCurve
     index : int
         Position of the curve in inputs.yaml's ``reference_curves``.
     compared, passed, failed : tuple of ResultPoint
@@ -118,7 +118,7 @@ def run_verdict(points, references, complete: bool = True) -> Verdict:
     ----------
     points : sequence of ResultPoint
         The rows of cwc.csv.
-    references : sequence of assessment.reference.ReferenceCurve
+    references : sequence of assessment.criterion.reference.ReferenceCurve
         The run's reference curves (inputs.yaml).
     complete : bool
         Whether the run finished; an unfinished run has state ``incomplete``.

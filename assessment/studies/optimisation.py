@@ -4,12 +4,12 @@ The objective of a parameter vector x is the smallest margin
 
     m(x) = min over the scenario's points (v, a_q) with a reference of  u_cr(v, a_q; x) - u_ref(v, a_q)
 
-(``assessment.reference``: a point has a reference where a curve of its a_q and wind angle covers its
+(``assessment.criterion.reference``: a point has a reference where a curve of its a_q and wind angle covers its
 train speed). m is maximised within bounds by a bounded method of ``scipy.optimize``: one parameter by
 ``minimize_scalar`` (method "bounded", Brent's method on the interval), several by ``minimize`` (method
 "Powell" with bounds). m is a minimum over points, so it has kinks where the critical point changes;
 both methods need no gradient and cope with them. Every evaluation of m is a full CWC of the scenario's
-points (``assessment.evaluation.evaluate_point``), each u_cr to the search tolerance, so m is resolved to
+points (``assessment.search.evaluation.evaluate_point``), each u_cr to the search tolerance, so m is resolved to
 about that tolerance and the parameter tolerance ``xatol`` should not ask for more (docs/studies.md).
 
 A best value within ``xatol`` of its lower or upper bound is reported (:class:`StoppedAtBound`): the
@@ -147,9 +147,9 @@ class _Budget(Exception):
 
 def reference_points(inputs) -> list[tuple[float, float, float]]:
     """(train speed, a_q, u_ref) of every scenario point with a reference of the scenario's wind speed definition
-    (``assessment.reference``: like with like)."""
-    from assessment.reference import comparability, compare_point, reference_for
-    from assessment.wind_models import wind_model
+    (``assessment.criterion.reference``: like with like)."""
+    from assessment.criterion.reference import comparability, compare_point, reference_for
+    from assessment.settings.wind_models import wind_model
     s = inputs.scenario
     key = wind_model(s.wind_model).wind_speed_key(s)
     out, unlike = [], []
@@ -172,7 +172,7 @@ def reference_points(inputs) -> list[tuple[float, float, float]]:
 
 def smallest_margin(inputs, points) -> tuple[float, str]:
     """m and the label of the point where it occurs (NaN when a point has no valid u_cr)."""
-    from assessment.evaluation import evaluate_point
+    from assessment.search.evaluation import evaluate_point
     worst, label = math.inf, ""
     for v, a, ref in points:
         p = evaluate_point(inputs.vehicle, inputs.scenario, v, a)
@@ -210,7 +210,7 @@ def optimise(inputs, bounds: list[Bound], xatol_rel: float = 1e-3, max_evaluatio
 
 def write_optimisation(out: str | Path, result: OptimisationResult, note: str = "", plot: bool = True) -> list[Path]:
     """optimisation_history.csv, optimisation.json, optimisation.png."""
-    from assessment.outputs import save_figure, write_text_atomic
+    from assessment.io.outputs import save_figure, write_text_atomic
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     keys = [b.parameter.key for b in result.bounds]

@@ -387,7 +387,7 @@ ANGLE_ASSUMPTIONS = (
 
 def write_risk(out: str | Path, result: RiskResult, plot: bool = True) -> list[Path]:
     """risk.csv, risk.json and risk.png in ``out``; returns the files written."""
-    from assessment.outputs import save_figure, write_text_atomic
+    from assessment.io.outputs import save_figure, write_text_atomic
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     label = "ILLUSTRATIVE climate - not a site assessment" if result.climate.illustrative else ""

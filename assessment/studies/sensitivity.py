@@ -6,7 +6,7 @@ For every parameter p (a numeric key path of the vehicle, its coefficients or th
     du_cr/dp ≈ (u_cr(p (1 + h)) - u_cr(p (1 - h))) / (2 h p),     E = (p / u_cr) du_cr/dp
 
 with h the relative step. The base point and the two perturbed points of every parameter are computed as
-ONE sweep of the sweep engine (``assessment.sweep.run_sweep``: parallel worker processes, one record per
+ONE sweep of the sweep engine (``assessment.runs.sweep.run_sweep``: parallel worker processes, one record per
 point in the store, resumable), the points of one perturbed input set consecutive so that a worker
 rebuilds its records once per set.
 
@@ -90,7 +90,7 @@ def _plain(inputs) -> dict:
 
 def perturbed(inputs, parameter: Parameter, factor: float):
     """The inputs with the parameter multiplied by ``factor`` (every entry of a table), records checked."""
-    from assessment.scenario import Scenario
+    from assessment.settings.scenario import Scenario
     from vehicles.records import Vehicle
     from wind.coefficients import AeroCoefficients
     plain = copy.deepcopy(_plain(inputs))
@@ -142,7 +142,7 @@ def plan_sensitivity(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STEP
 
 def sensitivity_points(plan: SensitivityPlan, exudyn_module: str = "normal") -> list:
     """The sweep points of every input set of the plan, tagged with the set."""
-    from assessment.points import sweep_points
+    from assessment.runs.points import sweep_points
     points = []
     for tag, variant in plan.sets:
         for p in sweep_points(variant.vehicle, variant.scenario, exudyn_module=exudyn_module):
@@ -198,9 +198,9 @@ def sensitivity_study(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STE
 
     ``parameters``: key paths or :class:`Parameter` (checked here), or a :class:`SensitivityPlan` of
     these inputs already made by :func:`plan_sensitivity` (then ``rel_step`` is the plan's)."""
-    from assessment.cwc import default_jobs, exudyn_module, prepare_workers, select_exudyn_module
-    from assessment.points import evaluate_sweep_point
-    from assessment.sweep import DEFAULT_START_METHOD, run_sweep
+    from assessment.runs.cwc import default_jobs, exudyn_module, prepare_workers, select_exudyn_module
+    from assessment.runs.points import evaluate_sweep_point
+    from assessment.runs.sweep import DEFAULT_START_METHOD, run_sweep
     plan = parameters if isinstance(parameters, SensitivityPlan) else plan_sensitivity(inputs, parameters, rel_step)
     parameters, nominal, rel_step = plan.parameters, plan.nominal, plan.rel_step
     select_exudyn_module(fast=False)
@@ -231,7 +231,7 @@ def sensitivity_study(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STE
 def write_sensitivity(out: str | Path, result: SensitivityResult, tornado_speed_kmh: float | None = None,
                       tornado_a_q: float | None = None, note: str = "", plot: bool = True) -> list[Path]:
     """sensitivity.csv, sensitivity.json and the tornado figure sensitivity.png."""
-    from assessment.outputs import save_figure, write_text_atomic
+    from assessment.io.outputs import save_figure, write_text_atomic
     out = Path(out)
     lines = ["parameter,train_speed_kmh,a_q_ms2,nominal,rel_step,u_cr_base_ms,u_cr_minus_ms,u_cr_plus_ms,"
              "du_cr_dp,elasticity,elasticity_noise_bound"]

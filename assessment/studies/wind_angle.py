@@ -10,7 +10,7 @@ the train speed, so another angle can be more critical. For each (train speed, a
    method "bounded") between its two grid neighbours.
 
 Every u_cr is a full critical-wind search of the scenario's model and path
-(``assessment.evaluation.evaluate_point``), so each carries the search tolerance delta_u
+(``assessment.search.evaluation.evaluate_point``), so each carries the search tolerance delta_u
 (``search.wind_speed_tolerance_ms``). The bounded search stops at ``xatol`` in the angle; near the
 minimum u_cr(beta) = u_min + u''/2 (beta - beta*)^2, so the search noise delta_u limits the angle to
 about sqrt(2 delta_u / u'') and the minimum value to about delta_u (docs/studies.md gives the numbers).
@@ -110,8 +110,8 @@ def worst_angle(u_cr: Callable[[float], float], lo_deg: float, hi_deg: float,
 
 def check_angle_coverage(vehicle, scenario, lo_deg: float, hi_deg: float, option: str = "--angles-deg") -> None:
     """The coefficient table must cover the yaw angles of every wind angle of the range (the yaw-coverage
-    rule of ``assessment.inputs.check_yaw_coverage``, at the range's angles 1 degree apart and its ends)."""
-    from assessment.inputs import check_yaw_coverage
+    rule of ``assessment.io.inputs.check_yaw_coverage``, at the range's angles 1 degree apart and its ends)."""
+    from assessment.io.inputs import check_yaw_coverage
     if not 0.0 <= lo_deg < hi_deg <= 180.0:
         raise InputError(f"expected a wind-angle range 0 <= lo < hi <= 180 deg, found {lo_deg:g}:{hi_deg:g}",
                          "command line", option)
@@ -127,7 +127,7 @@ def worst_angle_study(inputs, lo_deg: float = DEFAULT_RANGE_DEG[0], hi_deg: floa
                       grid_step_deg: float = DEFAULT_GRID_STEP_DEG,
                       xatol_deg: float = DEFAULT_ANGLE_TOLERANCE_DEG, progress=None) -> list[WorstAngle]:
     """The worst wind angle of every (train speed, a_q) of the inputs' scenario (steady wind)."""
-    from assessment.evaluation import evaluate_point
+    from assessment.search.evaluation import evaluate_point
     scenario, vehicle = inputs.scenario, inputs.vehicle
     if scenario.wind_model != "steady":
         raise InputError("the worst-angle study needs steady wind (wind_model: steady): every angle is a full "
@@ -155,7 +155,7 @@ def write_worst_angle(out: str | Path, results: list[WorstAngle], reference_deg:
     ``max_wind_speed_ms`` (the search's upper end) is written beside every grid value: where u_cr is NaN
     the limit was not reached below it (``run_cwc.py risk --method wind-angle`` reads it so).
     """
-    from assessment.outputs import save_figure, write_text_atomic
+    from assessment.io.outputs import save_figure, write_text_atomic
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = ["train_speed_kmh,a_q_ms2,worst_wind_angle_deg,critical_wind_speed_ms,critical_wind_speed_at_"

@@ -10,9 +10,9 @@ import sys
 import time
 from pathlib import Path
 
-from assessment.cwc import characteristic_wind_curve
-from assessment.inputs import Overrides, load_inputs
-from assessment.outputs import write_outputs
+from assessment.runs.cwc import characteristic_wind_curve
+from assessment.io.inputs import Overrides, load_inputs
+from assessment.io.outputs import write_outputs
 
 t0 = time.perf_counter()
 # the shipped vehicle and scenario, two train speeds and two a_q values (any option of run_cwc.py is a field)

@@ -24,11 +24,11 @@ else:
 import numpy as np
 import exudyn as exu
 
-from assessment.resources import default_scenario_file, default_vehicle_file
+from assessment.settings.resources import default_scenario_file, default_vehicle_file
 from wind.records import load_record
-from assessment.scenario import Scenario
+from assessment.settings.scenario import Scenario
 from vehicles.records import load_vehicle
-from assessment.unloading import gear_unloading
+from assessment.criterion.unloading import gear_unloading
 from vehicles.contract import CaseSettings
 from vehicles.registry import open_case
 from wind.loads import steady_loads

@@ -6,8 +6,8 @@ docs/production-runs.md: 0 ok, 2 input error, 3 some points failed, 130 interrup
 """
 import sys
 
-from assessment.store import SweepInputError, prepare
-from assessment.sweep import EXIT_INPUT_ERROR, EXIT_INTERRUPTED, SweepInterrupted, run_sweep
+from assessment.runs.store import SweepInputError, prepare
+from assessment.runs.sweep import EXIT_INPUT_ERROR, EXIT_INTERRUPTED, SweepInterrupted, run_sweep
 from tests.assessment.sweep_dummies import make_points, polynomial
 
 
@@ -16,7 +16,7 @@ def main(argv):
     resume = "--resume" in argv
     options = {"jobs": jobs}
     if "--dask-workers" in argv or "--scheduler" in argv:
-        from assessment.dask_executor import DaskExecutor
+        from assessment.runs.dask_executor import DaskExecutor
         workers = int(argv[argv.index("--dask-workers") + 1]) if "--dask-workers" in argv else None
         scheduler = argv[argv.index("--scheduler") + 1] if "--scheduler" in argv else None
         options = {"executor": DaskExecutor(scheduler=scheduler, n_workers=workers)}

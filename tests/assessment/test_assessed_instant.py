@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from assessment.wind_models import PointContext, filtered_unloading, wind_model
+from assessment.settings.wind_models import PointContext, filtered_unloading, wind_model
 from tests.vehicles.five_mass_fixtures import default_scenario
 from vehicles.contract import CaseResult
 

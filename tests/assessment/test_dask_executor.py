@@ -11,14 +11,14 @@ from pathlib import Path
 
 import pytest
 
-from assessment.progress import Progress
-from assessment.store import ResultStore, SweepInputError, prepare
-from assessment.sweep import run_sweep
+from assessment.runs.progress import Progress
+from assessment.runs.store import ResultStore, SweepInputError, prepare
+from assessment.runs.sweep import run_sweep
 from tests.assessment.sweep_dummies import make_points, polynomial, records_csv
 
 distributed = pytest.importorskip("distributed")
 
-from assessment.dask_executor import (DaskExecutor, WorkerEnvironmentError, _task,  # noqa: E402
+from assessment.runs.dask_executor import (DaskExecutor, WorkerEnvironmentError, _task,  # noqa: E402
                                       dask_log_level, environment_differences, worker_environment)
 
 
@@ -111,12 +111,12 @@ def test_the_version_guard_refuses_a_worker_with_another_tool_version(dask_clust
         one = sorted(client.scheduler_info()["workers"])[0]
 
         def report_another_version():
-            import assessment.version
-            assessment.version.TOOL_VERSION = "9.9.9"
+            import assessment.settings.version
+            assessment.settings.version.TOOL_VERSION = "9.9.9"
 
         def restore():
-            import assessment.version
-            assessment.version.TOOL_VERSION = ours
+            import assessment.settings.version
+            assessment.settings.version.TOOL_VERSION = ours
 
         client.run(report_another_version, workers=[one])
         try:

@@ -1,4 +1,5 @@
-"""The decision rule (``scenario.decision_rule``, ``assessment.reference.DECISION_RULES``): simple acceptance judges
+"""The decision rule (``scenario.decision_rule``, ``assessment.criterion.reference.DECISION_RULES``): simple acceptance
+judges
 the critical wind speed (the stochastic mean), guarded acceptance the lower end of its uncertainty. On a constructed
 point whose confidence interval straddles the reference the two rules disagree, and the point is marked; steady
 points carry the search's tolerance as their uncertainty."""
@@ -6,9 +7,9 @@ import math
 
 import pytest
 
-from assessment.cwc import CWCResult
-from assessment.evaluation import CWCPoint
-from assessment.reference import ReferenceCurve, compare_point
+from assessment.runs.cwc import CWCResult
+from assessment.search.evaluation import CWCPoint
+from assessment.criterion.reference import ReferenceCurve, compare_point
 
 
 def _curve(definition):

@@ -3,9 +3,9 @@ import json
 
 import pytest
 
-import assessment.evaluation as evaluation
+import assessment.search.evaluation as evaluation
 import run_cwc
-from assessment.evaluation import evaluate_point
+from assessment.search.evaluation import evaluate_point
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
 from vehicles.contract import SimulationError
 
@@ -75,14 +75,14 @@ class _FlakyCase:
 
 
 def _model_on(case):
-    from assessment.evaluation import PointModel
+    from assessment.search.evaluation import PointModel
     model = PointModel.__new__(PointModel)
     model.case, model.retried, model._retried_now = case, 0, False
     return model
 
 
 def test_a_failed_run_is_repeated_once_with_half_the_step():
-    from assessment.evaluation import RETRY_STEP_FACTOR
+    from assessment.search.evaluation import RETRY_STEP_FACTOR
     case = _FlakyCase(fails_at_steps=(0.01,))
     model = _model_on(case)
     assert model.transient(None, 1.0) == ("result", 0.01 * RETRY_STEP_FACTOR)

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from assessment.filtering import (
+from assessment.criterion.filtering import (
     FilterSettings, applied_gain, design_sos, filtered_maximum, lowpass,
 )
 

@@ -1,5 +1,5 @@
 """The multibody car's critical-wind search: its reruns in windows and its first guess from the five-mass model
-(``assessment.evaluation``, ``assessment.reruns``).
+(``assessment.search.evaluation``, ``assessment.search.reruns``).
 
 * Windows that fail (the solver, or an overturning inside a window) leave the search to full runs, which end at
   the result of the search without windows, to the bit.
@@ -15,9 +15,9 @@ import dataclasses
 
 import pytest
 
-import assessment.evaluation as evaluation
-from assessment.evaluation import evaluate_point
-from assessment.inputs import Overrides, load_inputs
+import assessment.search.evaluation as evaluation
+from assessment.search.evaluation import evaluate_point
+from assessment.io.inputs import Overrides, load_inputs
 from vehicles.contract import SimulationError
 from vehicles.multibody.case import MultibodyCase
 

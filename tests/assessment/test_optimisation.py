@@ -4,7 +4,7 @@ import json
 import pytest
 
 import run_cwc
-from assessment.inputs import Overrides, load_inputs
+from assessment.io.inputs import Overrides, load_inputs
 from assessment.studies.optimisation import (Bound, Evaluation, OptimisationResult, StoppedAtBound, maximise,
                                              optimise, reference_points, smallest_margin, stopped_at_bounds,
                                              write_optimisation)

@@ -13,9 +13,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from assessment.evaluation import PointModel, contact_view_file, filtered_unloading, open_point_case, \
+from assessment.search.evaluation import PointModel, contact_view_file, filtered_unloading, open_point_case, \
     write_contact_view
-from assessment.plots.multibody import load_contact_data, plot_contact_file
+from assessment.plots.multibody import plot_contact_file
+from vehicles.multibody.views import load_contact_data
 from tests.assessment.test_plots_fit import assert_fits
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
 from tests.vehicles.multibody.test_views import polyline_distance
@@ -118,7 +119,7 @@ def test_the_contact_angle_in_the_figure_is_contact_configurations(gust):
 
 
 def test_the_run_figures_draw_it_and_the_report_leaves_it_out(gust, tmp_path):
-    from assessment.outputs import _run_figures
+    from assessment.io.outputs import _run_figures
     from assessment.report.run_folder import _time_histories
 
     folder = tmp_path / "time_histories"
@@ -134,7 +135,7 @@ def test_the_run_figures_draw_it_and_the_report_leaves_it_out(gust, tmp_path):
 def test_a_point_with_time_histories_writes_the_contact_at_the_marked_instant(tmp_path):
     """evaluate_point of the multibody car writes contact_<point>.csv beside <point>.csv, at the instant
     the time-history figure marks (steady wind: the settled end)."""
-    from assessment.evaluation import evaluate_point
+    from assessment.search.evaluation import evaluate_point
     from assessment.plots.case import time_history_instant
 
     base = default_scenario()
@@ -157,7 +158,7 @@ def test_a_multibody_run_with_time_histories_writes_and_reports_the_contact_figu
     import yaml
 
     import run_cwc
-    from assessment.resources import default_scenario_file
+    from assessment.settings.resources import default_scenario_file
 
     scenario = yaml.safe_load(default_scenario_file().read_text())
     scenario["solver"]["end_time_s"] = 40.0

@@ -15,7 +15,7 @@ import pytest
 from assessment.plots.case import plot_case_file
 from assessment.plots.cwc import CurveSet, plot_cwc, plot_cwc_comparison
 from assessment.plots.wind import plot_admittance, plot_wheel_forces, plot_wind_history, plot_wind_spectra
-from assessment.reference import ReferenceCurve
+from assessment.criterion.reference import ReferenceCurve
 
 
 @pytest.fixture(autouse=True)

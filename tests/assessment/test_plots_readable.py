@@ -18,16 +18,16 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.text import Text
 
-from assessment.cwc import CWCResult
-from assessment.evaluation import CWCPoint
+from assessment.runs.cwc import CWCResult
+from assessment.search.evaluation import CWCPoint
 from assessment.plots.case import plot_case_file, point_of_file
 from assessment.plots.contact import plot_contact_characteristic
 from assessment.plots.cwc import VERDICT_MARKS, CurveSet, plot_cwc, plot_cwc_comparison
 from assessment.plots.multibody import plot_contact_view
 from assessment.plots.studies import plot_optimisation, plot_risk, plot_tornado, plot_wind_angle
 from assessment.plots.wind import plot_admittance, plot_wheel_forces, plot_wind_history, plot_wind_spectra
-from assessment.points import point_id
-from assessment.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, ReferenceCurve
+from assessment.runs.points import point_id
+from assessment.criterion.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, ReferenceCurve
 from tests.assessment.test_plots_fit import assert_fits, stochastic_result
 from tests.assessment.test_plots_time_history import write_case
 

@@ -6,7 +6,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 
-TIE = "from assessment.points import most_frequent_gear; print(most_frequent_gear(['rear', 'front', 'rear', 'front']))"
+TIE = ("from assessment.runs.points import most_frequent_gear; "
+       "print(most_frequent_gear(['rear', 'front', 'rear', 'front']))")
 
 
 def test_a_tie_of_critical_running_gears_does_not_depend_on_the_hash_seed():
@@ -23,6 +24,6 @@ def test_a_tie_of_critical_running_gears_does_not_depend_on_the_hash_seed():
 
 
 def test_the_most_frequent_gear_wins():
-    from assessment.points import most_frequent_gear
+    from assessment.runs.points import most_frequent_gear
     assert most_frequent_gear(["rear", "front", "rear"]) == "rear"
     assert most_frequent_gear(["front"]) == "front"

@@ -4,8 +4,8 @@ import re
 
 import pytest
 
-from assessment.progress import LOG_INTERVAL_S, Progress, format_duration
-from assessment.sweep import run_sweep
+from assessment.runs.progress import LOG_INTERVAL_S, Progress, format_duration
+from assessment.runs.sweep import run_sweep
 from tests.assessment.sweep_dummies import make_points, polynomial
 
 

@@ -1,4 +1,4 @@
-"""Reruns in windows (``assessment.reruns``): the windows planned on a full run, the growth-ratio test, and
+"""Reruns in windows (``assessment.search.reruns``): the windows planned on a full run, the growth-ratio test, and
 the critical wind speeds of real stochastic searches with and without windows."""
 import dataclasses
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from assessment import reruns
-from assessment.reruns import MARGIN, Reference, plan_windows, read_windows
+from assessment.search import reruns
+from assessment.search.reruns import MARGIN, Reference, plan_windows, read_windows
 from vehicles.contract import RunState
 
 STEP = 0.02
@@ -165,7 +165,7 @@ def test_stochastic_searches_with_and_without_windows_agree(train_speed_kmh, rea
     only within 3e-5 m/s (the windows' documented accuracy, 2e-6 in dQ/Q0, moves a root by up to 2.2e-5 m/s at
     the unloading's slope of about 0.09 per m/s near 0.9); the searches take the same number of evaluations
     and at least one was in windows."""
-    from assessment.evaluation import evaluate_point
+    from assessment.search.evaluation import evaluate_point
     from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
     vehicle, scenario = default_vehicle(), default_scenario()
     scenario = dataclasses.replace(scenario, wind_model="stochastic",
@@ -184,7 +184,7 @@ def test_time_histories_after_a_windowed_search_are_a_full_run(tmp_path):
     """The time-history file of a search whose last evaluations were in windows covers the whole run."""
     import csv
 
-    from assessment.evaluation import evaluate_point
+    from assessment.search.evaluation import evaluate_point
     from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
     scenario = default_scenario()
     scenario = dataclasses.replace(scenario, wind_model="stochastic",
@@ -200,7 +200,7 @@ def test_time_histories_after_a_windowed_search_are_a_full_run(tmp_path):
 # -- the point model's fallbacks ------------------------------------------------------------------------------
 
 def _point_model(realisation=1, train_speed_kmh=300):
-    from assessment.evaluation import PointModel, open_point_case
+    from assessment.search.evaluation import PointModel, open_point_case
     from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
     vehicle, scenario = default_vehicle(), default_scenario()
     scenario = dataclasses.replace(scenario, wind_model="stochastic",
@@ -244,7 +244,7 @@ def test_a_rejected_window_reading_makes_a_full_run(monkeypatch):
 
 
 def test_models_that_cannot_restart_and_steady_wind_never_use_windows():
-    from assessment.evaluation import PointModel
+    from assessment.search.evaluation import PointModel
     from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
     vehicle, scenario = default_vehicle(), default_scenario()
     transient = dataclasses.replace(scenario.solver, method="transient")

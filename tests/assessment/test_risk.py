@@ -7,7 +7,7 @@ import pytest
 from scipy import integrate
 
 import run_cwc
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 from assessment.studies.risk import (CriticalCurve, WindClimate, exceedance_probability, line_risk, load_climate,
                                      read_critical_curve)
 from wind.records import InputError, from_mapping

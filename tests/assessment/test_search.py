@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from assessment.search import critical_wind_speed, critical_wind_speed_from_guess
+from assessment.search.roots import critical_wind_speed, critical_wind_speed_from_guess
 
 
 def quadratic(u_cr, limit=0.9):
@@ -108,7 +108,7 @@ def test_an_accepted_secant_root_lies_within_its_bound_of_the_root(p, guess_erro
     assert res.ok
     assert abs(res.wind_speed_ms - exact) < 0.01
     if res.interpolated_between is not None:
-        from assessment.search import secant_error_bound
+        from assessment.search.roots import secant_error_bound
         bound = secant_error_bound(res.wind_speed_ms, *res.interpolated_between)
         assert abs(res.wind_speed_ms - exact) <= bound <= 0.01
         assert res.wind_speed_ms not in [u for u, _ in res.history] and res.unloading == 0.9
@@ -119,7 +119,7 @@ def test_a_secant_root_is_accepted_when_the_second_run_overshoots_the_unloading_
     0.15 m/s past the root, 0.0067 below the limit (outside the unloading tolerance 0.005); the secant
     root of the two runs is accepted, because both tolerances hold for it (error bound 0.006 m/s, times
     the slope 3e-4 in dQ/Q0), and it lies within its bound of the exact root."""
-    from assessment.search import secant_error_bound
+    from assessment.search.roots import secant_error_bound
 
     def f(u):
         return 0.9 * (u / 30.0) ** 1.5

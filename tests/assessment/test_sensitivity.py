@@ -7,8 +7,8 @@ import pytest
 import yaml
 
 import run_cwc
-from assessment.inputs import Overrides, load_inputs
-from assessment.resources import data_file
+from assessment.io.inputs import Overrides, load_inputs
+from assessment.settings.resources import data_file
 from assessment.studies.sensitivity import Parameter, perturbed, rigid_elasticity_car_body_mass, sensitivity_study
 from tests.vehicles.five_mass_fixtures import scaled_stiffness, with_mechanics
 from tests.vehicles.test_quasi_static import lateral_only

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy import special, stats
 
-from assessment.statistics import (
+from assessment.criterion.statistics import (
     mean_confidence_interval, realisation_generator, realisation_seed, realisation_seeds,
 )
 

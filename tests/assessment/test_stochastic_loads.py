@@ -6,7 +6,7 @@ import dataclasses
 
 import pytest
 
-from assessment.evaluation import evaluate_point
+from assessment.search.evaluation import evaluate_point
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
 
 SPEED_KMH = 400.0

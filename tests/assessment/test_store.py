@@ -7,8 +7,8 @@ import re
 import numpy as np
 import pytest
 
-from assessment import store as store_mod
-from assessment.store import (LOCK_NAME, CanonicalJSONError, NonFiniteValueError, OutputFolderBusy,
+from assessment.runs import store as store_mod
+from assessment.runs.store import (LOCK_NAME, CanonicalJSONError, NonFiniteValueError, OutputFolderBusy,
                               OutputFolderNotEmpty, PointRecord, ResultStore, RunLock, SweepInputError,
                               canonical_json, inputs_hash, prepare)
 

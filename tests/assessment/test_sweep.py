@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from assessment.progress import Progress
-from assessment.store import ResultStore, SweepInputError, inputs_hash, prepare
-from assessment.sweep import (DEFAULT_START_METHOD, EXIT_INTERRUPTED, EXIT_OK, EXIT_POINTS_FAILED,
+from assessment.runs.progress import Progress
+from assessment.runs.store import ResultStore, SweepInputError, inputs_hash, prepare
+from assessment.runs.sweep import (DEFAULT_START_METHOD, EXIT_INTERRUPTED, EXIT_OK, EXIT_POINTS_FAILED,
                               SweepInterrupted, run_sweep)
 from tests.assessment.sweep_dummies import make_points, polynomial, records_csv
 
@@ -330,7 +330,7 @@ def test_point_timeout_needs_worker_processes():
 
 
 def test_an_explicit_local_executor_is_the_default_engine():
-    from assessment.sweep import InProcess, LocalProcesses
+    from assessment.runs.sweep import InProcess, LocalProcesses
     points = make_points(5, modes={1: "raise", 3: "exit"})
     default = run_sweep(points, polynomial, jobs=2)
     assert run_sweep(points, polynomial, executor=LocalProcesses(2)).records == default.records
@@ -339,7 +339,7 @@ def test_an_explicit_local_executor_is_the_default_engine():
 
 
 def test_an_executor_excludes_jobs_start_method_and_in_process():
-    from assessment.sweep import LocalProcesses
+    from assessment.runs.sweep import LocalProcesses
     for extra in ({"jobs": 2}, {"in_process": True}, {"start_method": "spawn" if
                                                       DEFAULT_START_METHOD != "spawn" else "fork"}):
         with pytest.raises(SweepInputError, match="executor= replaces"):
@@ -359,8 +359,8 @@ def test_forkserver_workers_run_their_points():
 
 
 def test_a_point_that_cannot_write_is_an_environment_failure_and_recomputed_on_resume(tmp_path):
-    from assessment.store import ResultStore
-    from assessment.sweep import ENVIRONMENT_KIND
+    from assessment.runs.store import ResultStore
+    from assessment.runs.sweep import ENVIRONMENT_KIND
     points = make_points(2, modes={1: "enospc"})
     store = ResultStore(tmp_path)
     first = run_sweep(points, polynomial, jobs=1, store=store, in_process=True)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from assessment.unloading import critical_gear, wheel_unloading
+from assessment.criterion.unloading import critical_gear, wheel_unloading
 
 
 def test_unloading_values_and_guard():

@@ -3,7 +3,7 @@ import dataclasses
 
 import pytest
 
-from assessment.evaluation import evaluate_point
+from assessment.search.evaluation import evaluate_point
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
 
 
@@ -75,7 +75,7 @@ def test_a_secant_root_accepted_without_a_run_is_confirmed_by_the_run(inputs, sp
     limit than the unloading tolerance (the tolerances hold for the root, not for the runs)."""
     import numpy as np
 
-    from assessment.evaluation import PointModel, open_point_case
+    from assessment.search.evaluation import PointModel, open_point_case
     from wind.units import kmh_to_ms
     vehicle, scenario, _ = inputs
     stochastic = dataclasses.replace(scenario, wind_model="stochastic",
@@ -105,7 +105,7 @@ def test_the_power_law_secant_of_the_quasi_static_guess_finds_the_bracketed_root
     the guess tolerance (0.02 m/s) of the root, so they agree to twice that; their slopes are two secants of
     the same smooth S across at most 1 % of u, so they agree to the curvature's share of it (5 %). The
     secant needs fewer evaluations of S in all (not at every point: a lucky bracket can tie)."""
-    from assessment import evaluation
+    from assessment.search import evaluation
     from wind.units import kmh_to_ms
     vehicle, scenario, _ = inputs
     stochastic = dataclasses.replace(scenario, wind_model="stochastic",
@@ -143,8 +143,8 @@ def test_the_power_law_secant_reports_no_root_above_the_largest_wind_speed(monke
     a root at 79 m/s is found, with the slope 2 S / u."""
     import types
 
-    from assessment import evaluation
-    from assessment.search import SearchResult
+    from assessment.search import evaluation
+    from assessment.search.roots import SearchResult
 
     class Wind:
         def bracket(self, scenario, u):

@@ -7,8 +7,8 @@ import pytest
 import yaml
 
 import run_cwc
-from assessment.evaluation import evaluate_point
-from assessment.inputs import Overrides, load_inputs
+from assessment.search.evaluation import evaluate_point
+from assessment.io.inputs import Overrides, load_inputs
 from assessment.studies.wind_angle import (DEFAULT_ANGLE_TOLERANCE_DEG, DEFAULT_RANGE_DEG, check_angle_coverage,
                                            worst_angle, worst_angle_study)
 from wind.records import InputError, dump_record

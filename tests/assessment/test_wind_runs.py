@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 
-from assessment.statistics import realisation_generator
-from assessment.wind_models import PointContext, wind_model
+from assessment.criterion.statistics import realisation_generator
+from assessment.settings.wind_models import PointContext, wind_model
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
 from wind.histories import time_grid
 from wind.turbulence import component_fluctuations, harmonic_components, simulation_duration_s

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 import run_cwc
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 
 DATA = Path(__file__).parent / "data"
 ILLUSTRATIVE = data_file("reference_curves", "illustrative_aq0.yaml")

@@ -6,7 +6,7 @@ import pytest
 import run_cwc
 from assessment.report import input_differences, write_comparison
 from assessment.report.compare import ABSENT
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 from tests.report.page_check import parse
 from wind.records import InputError
 

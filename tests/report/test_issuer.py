@@ -16,11 +16,11 @@ import pytest
 import yaml
 
 import run_cwc
-from assessment.cwc import new_run_id
+from assessment.runs.cwc import new_run_id
 from assessment.report.issuer import NOT_DECLARED, NOT_GIVEN, SCOPE_STATEMENT, ReportIssuer, load_issuer
 from assessment.report.run_folder import read_run
 from assessment.report.run_report import RunReport
-from assessment.version import TOOL_VERSION
+from assessment.settings.version import TOOL_VERSION
 from tests.report.page_check import parse
 from wind.records import InputError
 

@@ -1,4 +1,5 @@
-"""A point is judged only against a reference curve of its own wind speed definition (``assessment.reference``).
+"""A point is judged only against a reference curve of its own wind speed definition
+(``assessment.criterion.reference``).
 
 A stochastic CWC (mean wind speed over the realisations) against the shipped curve, which holds steady wind speeds,
 is "not comparable" everywhere: in cwc.csv (verdict and its reason), on stdout, in the report, with a warning that
@@ -12,7 +13,7 @@ import math
 import pytest
 
 import run_cwc
-from assessment.reference import (VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, ReferenceCurve,
+from assessment.criterion.reference import (VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, ReferenceCurve,
                                   compare_point)
 from tests.report.conftest import DATA, ILLUSTRATIVE
 from tests.report.page_check import parse

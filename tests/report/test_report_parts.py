@@ -3,12 +3,12 @@ import math
 
 import pytest
 
-from assessment.reference import ReferenceCurve
+from assessment.criterion.reference import ReferenceCurve
 from assessment.report.annotations import default_of, field_info, flag_legend, line_comment, yaml_notes
 from assessment.report.page import Page, format_value
 from assessment.report.run_folder import ResultPoint
 from assessment.report.verdict import run_verdict
-from assessment.scenario import Scenario
+from assessment.settings.scenario import Scenario
 from tests.report.page_check import shown
 from vehicles.records import Vehicle
 

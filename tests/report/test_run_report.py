@@ -8,10 +8,10 @@ import pytest
 import yaml
 
 import run_cwc
-from assessment.outputs import begin_outputs
+from assessment.io.outputs import begin_outputs
 from assessment.report import build_report, write_report
 from assessment.report.run_folder import read_run
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 from tests.report.page_check import parse, value_problems
 from wind.records import InputError
 

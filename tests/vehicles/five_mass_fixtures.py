@@ -1,9 +1,9 @@
 """Shared inputs for the five-mass tests: the shipped vehicle, variants of it, and cases of it."""
 import dataclasses
 
-from assessment.resources import data_file
-from assessment.scenario import Scenario
-from assessment.unloading import gear_unloading
+from assessment.settings.resources import data_file
+from assessment.settings.scenario import Scenario
+from assessment.criterion.unloading import gear_unloading
 from vehicles.cases import FiveMassCase
 from vehicles.contract import CaseSettings, SolverSettings
 from vehicles.records import load_vehicle

@@ -327,7 +327,7 @@ def test_ground_fixed_wheelsets_equal_wheelset_bodies_with_joint_reactions(vehic
     (4x smaller but for the 1e-10 static Newton tolerance), and at the default it must stay below 1e-7 of
     Q0 (observed 3e-8). Transient to 1e-5 in dQ/Q0, a Newton relative tolerance of 1e-5 acting on
     differently sized systems (observed 2e-6)."""
-    from assessment.evaluation import PointModel
+    from assessment.search.evaluation import PointModel
     from vehicles import five_mass
     cases = ((0.6, 250, 36.0), (-0.5, 120, 31.0), (0.0, 300, 25.0))
     difference = {}

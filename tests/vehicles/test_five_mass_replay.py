@@ -10,7 +10,7 @@ import pytest
 import exudyn.rigidBodyUtilities as rbu
 from exudyn.itemInterface import SensorObject
 
-from assessment.evaluation import PointModel
+from assessment.search.evaluation import PointModel
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle, five_mass_case, with_mechanics
 from vehicles import five_mass
 from vehicles.records import BumpStop

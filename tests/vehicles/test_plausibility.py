@@ -11,8 +11,8 @@ import pytest
 import yaml
 
 import run_cwc
-from assessment.inputs import load_inputs
-from assessment.resources import data_dir, shipped_inputs
+from assessment.io.inputs import load_inputs
+from assessment.settings.resources import data_dir, shipped_inputs
 from vehicles.plausibility import ENVELOPE, ENVELOPE_SOURCE, check_vehicle
 from vehicles.records import load_vehicle
 from wind.records import InputError
@@ -81,7 +81,7 @@ def test_a_unit_mistake_falls_outside_and_names_its_key(tmp_path, edit, key):
 
 def test_the_47_8_car_body_warns_naming_file_and_key(tmp_path, caplog):
     light = _variant(tmp_path, _car_body_in_kg_as_t, "light.yaml")
-    with caplog.at_level(logging.WARNING, logger="assessment.inputs"):
+    with caplog.at_level(logging.WARNING, logger="assessment.io.inputs"):
         inputs = load_inputs(light)
     first = inputs.implausible[0]
     assert first["key"] == "mechanics.car_body.mass" and first["value"] == 47.8 and first["file"] == str(light)
@@ -106,7 +106,7 @@ def test_a_run_records_the_warning_in_run_json_and_the_report(tmp_path, caplog):
     from assessment.report import write_report
     light = _variant(tmp_path, _car_body_in_kg_as_t, "light.yaml")
     out = tmp_path / "o"
-    with caplog.at_level(logging.WARNING, logger="assessment.inputs"):
+    with caplog.at_level(logging.WARNING, logger="assessment.io.inputs"):
         code = run_cwc.main(["--vehicle", str(light), "--speeds-kmh", "200", "--aq", "0", "--no-plot", "--out",
                              str(out)])
     assert code == 0                                      # a warning: the run goes on

@@ -14,8 +14,8 @@ import pytest
 from scipy.optimize import brentq
 
 import run_cwc
-from assessment.evaluation import evaluate_point
-from assessment.unloading import gear_unloading
+from assessment.search.evaluation import evaluate_point
+from assessment.criterion.unloading import gear_unloading
 from tests.vehicles.five_mass_fixtures import (default_scenario, default_vehicle, five_mass_case, scaled_stiffness,
                                               with_mechanics, without_bump_stops)
 from vehicles.contract import CaseSettings, SimulationError

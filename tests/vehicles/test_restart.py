@@ -7,11 +7,11 @@ import exudyn as exu
 import numpy as np
 import pytest
 
-from assessment.filtering import lowpass
-from assessment.reruns import filter_tail_s
-from assessment.unloading import gear_unloading
-from assessment.wind_models import PointContext, wind_model
-from assessment.resources import data_file
+from assessment.criterion.filtering import lowpass
+from assessment.search.reruns import filter_tail_s
+from assessment.criterion.unloading import gear_unloading
+from assessment.settings.wind_models import PointContext, wind_model
+from assessment.settings.resources import data_file
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle, five_mass_case
 from vehicles.cases import ExudynCase, FiveMassCase
 from vehicles.contract import CaseSettings

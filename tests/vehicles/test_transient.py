@@ -4,9 +4,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from assessment.evaluation import PointModel
-from assessment.unloading import gear_unloading
-from assessment.wind_models import filtered_unloading, wind_model
+from assessment.search.evaluation import PointModel
+from assessment.criterion.unloading import gear_unloading
+from assessment.settings.wind_models import filtered_unloading, wind_model
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle, five_mass_case, unloading_under
 from wind.loads import LoadHistory, load_ramp, steady_loads
 from wind.histories import time_grid

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 from wind.coefficients import COMPONENTS, AeroCoefficients
 from wind.records import load_record
 

@@ -8,7 +8,7 @@ import pytest
 from scipy.interpolate import PchipInterpolator
 from scipy.integrate import quad
 
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 from wind.admittance import (
     AdmittanceSet, admittance_matrix, admittance_squared, unity_admittance_set,
 )

@@ -256,7 +256,7 @@ def test_modules_import_with_exudyn_blocked():
 
     code = ("import sys; sys.modules['exudyn'] = None\n"
             "import wind.turbulence, wind.admittance, wind.gust\n"
-            "import assessment.filtering, assessment.statistics, assessment.plots.wind\n")
+            "import assessment.criterion.filtering, assessment.criterion.statistics, assessment.plots.wind\n")
     root = Path(__file__).resolve().parents[2]
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
                           cwd=root)

@@ -18,8 +18,12 @@ masses, inertias, heights and spacings (which the outlines are placed by).
 """
 from __future__ import annotations
 
+import csv
+import json
 import math
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -345,3 +349,74 @@ def end_view(case, solution_file, gear: int = 0, geometry: ViewGeometry | None =
     order = ("track", "wheelset", "bogie", "car_body")
     bodies.sort(key=lambda b: order.index(b["kind"]))
     return {"time_s": sol["time_s"], "bodies": bodies, "lee_sign": float(case.sign)}
+
+
+# -- the contact view's numbers in files (drawn by assessment.plots.multibody) ----------------------------------
+
+SIDES = ("windward", "lee")
+CURVES = ("wheel_profile_m", "rail_profile_m")
+"""The curves of a wheel in a contact view (lists of (y, z) points), written as CSV rows."""
+
+
+def save_contact_data(view: dict, csv_path, extra: dict | None = None) -> tuple[Path, Path]:
+    """Write a contact view's drawn numbers: curves and points as CSV, scalars as JSON beside it.
+
+    Parameters
+    ----------
+    view : dict
+        ``vehicles.multibody.views.contact_view``'s result.
+    csv_path : str or Path
+        The CSV file; the JSON file has the same name with ``.json``.
+    extra : dict, optional
+        More scalars for the title (e.g. ``gear``, ``unloading_filtered``, ``wind_speed_ms``).
+
+    Returns
+    -------
+    (Path, Path)
+        The CSV and the JSON file.
+
+    Notes
+    -----
+    CSV columns ``side, item, y_m, z_m``: ``item`` is ``wheel_profile`` or ``rail_profile`` (one row per
+    drawn point) or ``contact_point``, ``law_contact_point`` (one row each).
+    """
+    csv_path = Path(csv_path)
+    rows = []
+    for side in SIDES:
+        w = view["wheels"][side]
+        for key in CURVES:
+            rows += [(side, key[:-2], y, z) for y, z in w[key]]
+        rows.append((side, "contact_point", *w["point_m"]))
+        rows.append((side, "law_contact_point", *w["law_point_m"]))
+    scalars = {k: v for k, v in view.items() if k != "wheels"}
+    scalars["wheels"] = {side: {k: v for k, v in view["wheels"][side].items() if k not in CURVES}
+                         for side in SIDES}
+    scalars.update(extra or {})
+    json_path = csv_path.with_suffix(".json")
+    # each file complete or absent (an interrupted point leaves no half file), the JSON first: a CSV has its JSON
+    tmp = json_path.with_name(f".{json_path.name}.tmp")
+    tmp.write_text(json.dumps(scalars, indent=1) + "\n", encoding="utf-8")
+    os.replace(tmp, json_path)
+    tmp = csv_path.with_name(f".{csv_path.name}.tmp")
+    with tmp.open("w", newline="", encoding="utf-8") as f:
+        out = csv.writer(f)
+        out.writerow(("side", "item", "y_m", "z_m"))
+        out.writerows((s, i, f"{y:.9g}", f"{z:.9g}") for s, i, y, z in rows)
+    os.replace(tmp, csv_path)
+    return csv_path, json_path
+
+
+def load_contact_data(csv_path) -> dict:
+    """A contact view as :func:`save_contact_data` wrote it (the form ``assessment.plots.multibody.plot_contact_view``
+    draws)."""
+    csv_path = Path(csv_path)
+    view = json.loads(csv_path.with_suffix(".json").read_text(encoding="utf-8"))
+    curves = {side: {key: [] for key in CURVES} for side in SIDES}
+    with csv_path.open(newline="", encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            key = f"{row['item']}_m"
+            if key in CURVES:
+                curves[row["side"]][key].append((float(row["y_m"]), float(row["z_m"])))
+    for side in SIDES:
+        view["wheels"][side].update(curves[side])
+    return view

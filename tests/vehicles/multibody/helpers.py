@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 import exudyn as exu
-from assessment.resources import data_file
+from assessment.settings.resources import data_file
 from vehicles.contract import CaseSettings, SolverSettings
 from vehicles.multibody.case import MultibodyCase
 from vehicles.records import load_vehicle

@@ -11,9 +11,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from assessment.evaluation import PointModel
-from assessment.resources import data_file
-from assessment.scenario import Scenario
+from assessment.search.evaluation import PointModel
+from assessment.settings.resources import data_file
+from assessment.settings.scenario import Scenario
 from tests.vehicles.multibody import helpers as H
 from wind.records import load_record
 

@@ -4,8 +4,8 @@ import dataclasses
 import pytest
 import yaml
 
-from assessment.resources import data_file
-from assessment.scenario import Scenario
+from assessment.settings.resources import data_file
+from assessment.settings.scenario import Scenario
 from vehicles import registry
 from vehicles.contract import CaseSettings
 from vehicles.records import load_vehicle

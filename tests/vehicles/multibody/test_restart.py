@@ -15,10 +15,10 @@ import math
 import numpy as np
 import pytest
 
-from assessment.evaluation import PointModel
-from assessment.inputs import Overrides, load_inputs
-from assessment.reruns import filter_tail_s
-from assessment.wind_models import filtered_unloading
+from assessment.search.evaluation import PointModel
+from assessment.io.inputs import Overrides, load_inputs
+from assessment.search.reruns import filter_tail_s
+from assessment.settings.wind_models import filtered_unloading
 from tests.vehicles.multibody.helpers import case as open_case
 from tests.vehicles.multibody.helpers import vehicle
 from wind.loads import steady_loads

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from assessment.evaluation import PointModel, open_point_case
-from assessment.inputs import Overrides, load_inputs
+from assessment.search.evaluation import PointModel, open_point_case
+from assessment.io.inputs import Overrides, load_inputs
 from vehicles.contract import SimulationError
 from vehicles.multibody import sampling
 from wind.units import kmh_to_ms
@@ -35,8 +35,8 @@ REPRODUCER = (260.0, (16.5, 16.6478, 16.75))
 _SCRIPT = """
 import json, sys
 sys.path.insert(0, {root!r})
-from assessment.evaluation import PointModel, open_point_case
-from assessment.inputs import Overrides, load_inputs
+from assessment.search.evaluation import PointModel, open_point_case
+from assessment.io.inputs import Overrides, load_inputs
 from wind.units import kmh_to_ms
 import exudyn
 inp = load_inputs(overrides=Overrides(model="multibody", wind="chinese_hat", a_q_ms2=(0.0,)))

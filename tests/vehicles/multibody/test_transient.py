@@ -9,11 +9,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from assessment.evaluation import PointModel
-from assessment.filtering import FilterSettings, filtered_maximum
-from assessment.resources import default_scenario_file
-from assessment.scenario import Scenario
-from assessment.unloading import gear_unloading
+from assessment.search.evaluation import PointModel
+from assessment.criterion.filtering import FilterSettings, filtered_maximum
+from assessment.settings.resources import default_scenario_file
+from assessment.settings.scenario import Scenario
+from assessment.criterion.unloading import gear_unloading
 from tests.vehicles.multibody import helpers as H
 from vehicles.multibody import car
 from vehicles.multibody.sampling import LIFT_FRACTION, LIFT_HOLD_S

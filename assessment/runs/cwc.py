@@ -7,9 +7,9 @@ import os
 import sys
 from dataclasses import dataclass
 
-from assessment.reference import compare_point, reference_for
-from assessment.sweep import DEFAULT_START_METHOD, ENVIRONMENT_KIND, EXCEPTION_KIND, available_cpus, run_sweep
-from assessment.wind_models import wind_model
+from assessment.criterion.reference import compare_point, reference_for
+from assessment.runs.sweep import DEFAULT_START_METHOD, ENVIRONMENT_KIND, EXCEPTION_KIND, available_cpus, run_sweep
+from assessment.settings.wind_models import wind_model
 
 CSV_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "critical_wind_speed_ms", "max_unloading",
                "status", "critical_running_gear", "evaluations", "windowed_evaluations", "retried_evaluations",
@@ -27,7 +27,7 @@ def wind_speed_definition(scenario) -> str:
 
 
 def wind_speed_key(scenario) -> str:
-    """Which wind speed ``critical_wind_speed_ms`` is (``assessment.reference.WIND_SPEED_DEFINITIONS``)."""
+    """Which wind speed ``critical_wind_speed_ms`` is (``assessment.criterion.reference.WIND_SPEED_DEFINITIONS``)."""
     return wind_model(scenario.wind_model).wind_speed_key(scenario)
 
 
@@ -40,10 +40,11 @@ class CWCResult:
     wind_speed_definition: str = "steady wind speed"
     realisation_points: tuple = ()
     wind_speed_key: str = "steady"
-    """Which wind speed the points are (``assessment.reference.WIND_SPEED_DEFINITIONS``): a point is judged only
+    """Which wind speed the points are (``assessment.criterion.reference.WIND_SPEED_DEFINITIONS``): a point is judged
+    only
     against a reference curve of the same definition."""
     decision_rule: str = "simple_acceptance"
-    """How a point's uncertainty enters its verdict (``assessment.reference.DECISION_RULES``)."""
+    """How a point's uncertainty enters its verdict (``assessment.criterion.reference.DECISION_RULES``)."""
     confidence: float = math.nan
     """The confidence level of the stochastic points' intervals (``unsteady.confidence``)."""
     search_tolerance_ms: float = math.nan
@@ -54,7 +55,7 @@ class CWCResult:
     report; empty for a result not made by :func:`characteristic_wind_curve`."""
     vehicle: str = ""
     """The vehicle's name (its file's ``name``), on the figures."""
-    sweep: object = None   # assessment.sweep.SweepResult of the run that computed it
+    sweep: object = None   # assessment.runs.sweep.SweepResult of the run that computed it
     jobs: int = 1
     executor: str = "local processes"
 
@@ -183,7 +184,7 @@ def prepare_workers(scenario, start_method: str) -> None:
     ``fork``, the model's modules imported once (so that no worker imports them anew)."""
     select_exudyn_module(fast=False)
     if start_method == "fork":
-        from assessment.filtering import _signal
+        from assessment.criterion.filtering import _signal
         from vehicles.registry import model
         model(scenario.model).case_class()   # imports the model's Exudyn assembly
         _signal()
@@ -200,8 +201,8 @@ def new_run_id(now=None) -> str:
 
 def preload_model(scenario, quiet: bool = False) -> None:
     """Import the scenario's vehicle model (and Exudyn) before the sweep; ``quiet`` drops Exudyn's import
-    notes (``assessment.points.import_model``)."""
-    from assessment.points import import_model
+    notes (``assessment.runs.points.import_model``)."""
+    from assessment.runs.points import import_model
     import_model(scenario.model, quiet=quiet)
 
 
@@ -214,24 +215,24 @@ def characteristic_wind_curve(inputs, *, store=None, resume: bool = False, jobs:
 
     Parameters
     ----------
-    inputs : assessment.inputs.Inputs
-        Vehicle, scenario, reference curves (``assessment.inputs.load_inputs``).
-    store : assessment.store.ResultStore, optional
-        Per-point records (``assessment.store.prepare``); without one nothing is written.
+    inputs : assessment.io.inputs.Inputs
+        Vehicle, scenario, reference curves (``assessment.io.inputs.load_inputs``).
+    store : assessment.runs.store.ResultStore, optional
+        Per-point records (``assessment.runs.store.prepare``); without one nothing is written.
     resume : bool
         Reuse the store's valid records.
     jobs : int, optional
         Worker processes; default :func:`default_jobs`. One job without a timeout runs in this process.
     start_method : str
-        How workers start (``assessment.sweep.DEFAULT_START_METHOD``).
+        How workers start (``assessment.runs.sweep.DEFAULT_START_METHOD``).
     point_timeout_s : float, optional
         Fail a point still running after this time [s].
-    progress : assessment.progress.Progress, optional
+    progress : assessment.runs.progress.Progress, optional
         Progress lines on stderr.
     time_history_dir : str or Path, optional
         Write each point's time histories at its critical wind speed there (transient paths).
-    executor : assessment.sweep.SweepExecutor, optional
-        Where the points are computed, e.g. ``assessment.dask_executor.DaskExecutor``; replaces
+    executor : assessment.runs.sweep.SweepExecutor, optional
+        Where the points are computed, e.g. ``assessment.runs.dask_executor.DaskExecutor``; replaces
         ``jobs`` and ``start_method``. Default: local worker processes.
 
     Returns
@@ -244,7 +245,7 @@ def characteristic_wind_curve(inputs, *, store=None, resume: bool = False, jobs:
     PointsInternalError
         When points failed with a programming error rather than a simulation failure.
     """
-    from assessment.points import assemble_curve, evaluate_sweep_point, sweep_points
+    from assessment.runs.points import assemble_curve, evaluate_sweep_point, sweep_points
     scenario = inputs.scenario
     run_id = new_run_id()
     select_exudyn_module(fast=False)   # the environment matches a module already loaded

@@ -3,7 +3,7 @@ characteristic wind curve with them (margin and verdict per point).
 
 A comparison is only made like with like: a reference curve declares which wind speed its values are
 (``wind_speed_definition``, one of :data:`WIND_SPEED_DEFINITIONS`), and a point is compared only with a curve of
-its own definition (the wind model's, ``assessment.wind_models``). Otherwise the point's verdict is
+its own definition (the wind model's, ``assessment.settings.wind_models``). Otherwise the point's verdict is
 :data:`VERDICT_NOT_COMPARABLE`, with the reason; a curve that declares nothing is still drawn, but nothing is
 judged against it."""
 from __future__ import annotations

@@ -80,7 +80,7 @@ def shipped_input(kind: str, text: str) -> Path | None:
 def docs_dir() -> Path | None:
     """The documentation's folder: the checkout's ``docs/`` (a source tree or an editable install), else the
     installed copy (a plain install); None when neither exists."""
-    checkout = Path(__file__).resolve().parents[1] / "docs"
+    checkout = Path(__file__).resolve().parents[2] / "docs"
     candidates = [checkout] + [Path(prefix).joinpath(*DOCS_SHARE) for prefix in
                                (sysconfig.get_path("data"), sys.prefix, sys.base_prefix)]
     return next((c for c in candidates if (c / "architecture.md").is_file()), None)

@@ -6,7 +6,7 @@ this module imports without it and :func:`require_distributed` can say what to i
 
 What a run means does not change (docs/production-runs.md, "Dask"):
 
-* **Same computation.** Every point runs through :func:`assessment.sweep.evaluate_outcome` on a
+* **Same computation.** Every point runs through :func:`assessment.runs.sweep.evaluate_outcome` on a
   worker; its outcome comes back to the submitting process, which writes the record as the future
   completes. Store, resume, point order and the files written from the records are those of a local
   run, so a run started on a cluster can be resumed locally and the other way round.
@@ -47,8 +47,8 @@ import uuid
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
-from assessment.store import SweepInputError
-from assessment.sweep import (EXCEPTION_KIND, WORKER_DIED_KIND, Outcome, SweepExecutor, SweepRun,
+from assessment.runs.store import SweepInputError
+from assessment.runs.sweep import (EXCEPTION_KIND, WORKER_DIED_KIND, Outcome, SweepExecutor, SweepRun,
                               available_cpus, evaluate_outcome, failed_outcome, timeout_outcome)
 
 log = logging.getLogger(__name__)
@@ -155,7 +155,7 @@ def worker_environment(refresh: bool = False) -> dict:
     global _environment
     if _environment is None or refresh:
         import numpy
-        from assessment import version
+        from assessment.settings import version
         _environment = {"tool_version": version.TOOL_VERSION, "tool_sources_sha256": _tool_sources_sha256(),
                         "python": platform.python_version(), "numpy": numpy.__version__,
                         "scipy": _distribution_version("scipy"), "exudyn": _distribution_version("exudyn")}

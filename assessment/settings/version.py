@@ -8,7 +8,7 @@ curves declare their wind speed definition (unlike ones are not comparable) and 
 0.3.3: the multibody car's transient runs refuse diverged steps (Exudyn's adaptInitialResidual off, states
 off the rails or with a running gear unloaded are failures), start every run from one equilibrium, declare
 overturning only on its evidence; a failed run is repeated once with half the time step (points record it).
-0.3.2: stochastic evaluations near an earlier full run are rerun in windows (assessment.reruns; critical
+0.3.2: stochastic evaluations near an earlier full run are rerun in windows (assessment.search.reruns; critical
 wind speeds within 1.2e-5 m/s of full runs), points record their windowed evaluations. 0.3.1: the five-mass
 transient runs refresh their Jacobian after two-iteration steps (results within 1e-5 in dQ/Q0) and record the
 bogies' nodes instead of the primary elements' outputs. 0.3.0: the five-mass bogies on support springs, the

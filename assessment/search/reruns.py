@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from assessment.wind_models import largest_filtered_unloading
+from assessment.settings.wind_models import largest_filtered_unloading
 from vehicles.contract import RunState
 
 MARGIN = 0.05
@@ -121,7 +121,7 @@ class Reference:
 
     def maximum(self, start_time_s: float) -> float:
         """The largest filtered unloading from the assessment start on, over runs and running gears [-]
-        (``assessment.wind_models.largest_filtered_unloading``, as the evaluation reads it)."""
+        (``assessment.settings.wind_models.largest_filtered_unloading``, as the evaluation reads it)."""
         return largest_filtered_unloading(self.time_s, self.filtered, start_time_s).value
 
 

@@ -21,13 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
-from assessment.evaluation import CWCPoint, running_gear_names
-from assessment.statistics import mean_confidence_interval
-from assessment.wind_models import wind_model
+from assessment.search.evaluation import CWCPoint, running_gear_names
+from assessment.criterion.statistics import mean_confidence_interval
+from assessment.settings.wind_models import wind_model
 from wind.records import as_dict, from_mapping
-from assessment.scenario import Scenario
+from assessment.settings.scenario import Scenario
 from vehicles.records import Vehicle, VehicleData
-from assessment.version import TOOL_VERSION  # in every point's inputs: a resume never reuses another version's records
+# TOOL_VERSION is in every point's inputs: a resume never reuses another version's records
+from assessment.settings.version import TOOL_VERSION
 from wind.coefficients import AeroCoefficients
 
 
@@ -104,7 +105,7 @@ def _records(inp: dict):
 
 def evaluate_sweep_point(point: dict) -> dict:
     """Worker: rebuild the records of a point and compute it; plain JSON result (NaN as null)."""
-    from assessment.evaluation import evaluate_point
+    from assessment.search.evaluation import evaluate_point
     inp = point["inputs"]
     import_model(inp["scenario"]["model"])
     data, scenario = _records(inp)

@@ -2,7 +2,7 @@
 
 A run folder is complete only when its ``run.json`` says ``"complete": true``. :func:`begin_outputs`
 first writes a ``run.json`` with ``"complete": false``, then removes the result files of an earlier run
-in the folder, before any point is computed (and, through ``assessment.store.prepare``, before a
+in the folder, before any point is computed (and, through ``assessment.runs.store.prepare``, before a
 ``--force`` clears the store); :func:`write_outputs` marks the folder unfinished again, writes every file
 atomically (temp file, then rename) and ``run.json`` last. A reader that finds ``complete: false`` (or
 no ``run.json``) is looking at an unfinished run, however complete the other files look, at every
@@ -35,18 +35,18 @@ import numpy
 import scipy
 import yaml
 
-from assessment.checkpoints import reach
-from assessment.store import LOCK_NAME, POINTS_DIR, new_temp_file
-from assessment.version import TOOL_VERSION
-from assessment.wind_models import wind_model
+from assessment.runs.checkpoints import reach
+from assessment.runs.store import LOCK_NAME, POINTS_DIR, new_temp_file
+from assessment.settings.version import TOOL_VERSION
+from assessment.settings.wind_models import wind_model
 from wind.records import InputError, dump_record
 from wind.units import kmh_to_ms
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from assessment.cwc import CWCResult
-    from assessment.inputs import Inputs
+    from assessment.runs.cwc import CWCResult
+    from assessment.io.inputs import Inputs
 
 RESULT_FILES = ("cwc.csv", "cwc.png", "realisations.csv", "inputs.yaml", "wind_spectra.png", "admittance.png",
                 "report.html")
@@ -315,7 +315,7 @@ def _run_figures(out: Path, scenario, run_id: str = "") -> list:
     """Spectra and admittance (seed Fig. 5, 6) for stochastic runs; one figure per written time history
     (seed Fig. 16, 17) and, for the multibody car, of its contact at the assessed instant (seed Fig. 18); each
     carries the run's identifier."""
-    from assessment.evaluation import CONTACT_PREFIX
+    from assessment.search.evaluation import CONTACT_PREFIX
     from assessment.plots.case import plot_case_file
     from assessment.plots.multibody import plot_contact_file
     from assessment.plots.wind import plot_admittance, plot_wind_spectra
@@ -342,7 +342,7 @@ def verdict_lines(result: CWCResult) -> list[str]:
     holds another wind speed, with the reason) or NOT COMPARED (no point in its speed range), with the minimum
     margin and where; a warning for an illustrative curve; and the a_q values no curve applies to (the report's
     verdict, ``assessment.report.verdict``, reads the same cwc.csv columns)."""
-    from assessment.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, reference_for
+    from assessment.criterion.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, reference_for
     rows = result.rows()
     lines = []
     for curve in result.references:

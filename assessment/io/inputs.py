@@ -1,7 +1,7 @@
 """The inputs of an assessment: vehicle, scenario and reference curves, loaded, overridden, checked.
 
 :func:`load_inputs` is what the command line and an interactive session call alike: it reads the files
-(defaults: the shipped vehicle and scenario, ``assessment.resources``), merges overrides into the
+(defaults: the shipped vehicle and scenario, ``assessment.settings.resources``), merges overrides into the
 scenario record (:class:`Overrides`, the command-line options), loads the reference curves and checks
 what no single record can check alone: that the vehicle file has the blocks the model needs and that
 the coefficient table covers the yaw angles the scenario produces.
@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from assessment.reference import WIND_SPEED_DEFINITIONS, ReferenceCurve
-from assessment.resources import default_scenario_file, default_vehicle_file
-from assessment.scenario import Scenario
-from assessment.wind_models import WIND_MODELS, wind_model
+from assessment.criterion.reference import WIND_SPEED_DEFINITIONS, ReferenceCurve
+from assessment.settings.resources import default_scenario_file, default_vehicle_file
+from assessment.settings.scenario import Scenario
+from assessment.settings.wind_models import WIND_MODELS, wind_model
 from vehicles.records import VehicleData, load_vehicle
 from vehicles.registry import MODELS, missing_blocks, model as model_entry
 from wind.records import InputError, as_dict, from_mapping, load_record
@@ -104,7 +104,7 @@ class Inputs:
     Attributes
     ----------
     vehicle : vehicles.records.VehicleData
-    scenario : assessment.scenario.Scenario
+    scenario : assessment.settings.scenario.Scenario
         With the overrides applied.
     references : tuple of ReferenceCurve
     reference_files : tuple of str
@@ -195,9 +195,9 @@ def check_distinct_points(scenario: Scenario, scenario_file: str | Path = "",
     """Every train speed and every a_q value must give a point of its own.
 
     Points are named (and stored) with the train speed to 0.01 km/h and a_q to 0.001 m/s^2
-    (:func:`assessment.points.point_id`), so values closer than that are one point given twice.
+    (:func:`assessment.runs.points.point_id`), so values closer than that are one point given twice.
     """
-    from assessment.points import point_id
+    from assessment.runs.points import point_id
     overrides = overrides or Overrides()
     for key, values, pid, unit in (("train_speeds_kmh", scenario.train_speeds_kmh, lambda v: point_id(v, 0.0),
                                     "km/h: train speeds are resolved to 0.01 km/h"),
@@ -246,7 +246,7 @@ def check_references(references: Sequence[ReferenceCurve], files: Sequence[str |
                      scenario: Scenario | None = None) -> None:
     """At most one reference curve per (a_q, wind angle): with two, the first would be used silently. A curve that
     does not say which wind speed it holds, or holds another than the scenario's wind model computes, gets a
-    warning: nothing is judged against it (``assessment.reference``)."""
+    warning: nothing is judged against it (``assessment.criterion.reference``)."""
     key = wind_model(scenario.wind_model).wind_speed_key(scenario) if scenario is not None else None
     for curve, file in zip(references, files):
         if not curve.wind_speed_definition:

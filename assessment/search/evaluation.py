@@ -4,7 +4,7 @@ The seed's ``find_Vcwc`` (sec. 4): for one train speed, a_q and wind angle (and,
 method, one realisation of the turbulence), the wind speed at which the maximum wheel unloading of the
 windward wheels reaches the limit. The vehicle model comes from ``vehicles.registry`` (imported only
 when a case is opened, so this module imports without Exudyn), the load histories and the way a run
-is read from the wind model (``assessment.wind_models``), the search from ``assessment.search``.
+is read from the wind model (``assessment.settings.wind_models``), the search from ``assessment.search.roots``.
 
 Only the model contract's ``SimulationError`` makes a point fail (status ``failed`` with the reason);
 any other exception is a programming error and propagates.
@@ -20,16 +20,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from assessment import reruns
-from assessment.search import critical_wind_speed, critical_wind_speed_from_guess
-from assessment.unloading import critical_gear, gear_unloading
-from assessment.wind_models import PointContext, filtered_unloading, wind_model
+from assessment.search import reruns
+from assessment.search.roots import critical_wind_speed, critical_wind_speed_from_guess
+from assessment.criterion.unloading import critical_gear, gear_unloading
+from assessment.settings.wind_models import PointContext, filtered_unloading, wind_model
 from vehicles.contract import CaseSettings, SimulationError, VehicleCase
 from wind.loads import steady_loads
 from wind.units import deg_to_rad, kmh_to_ms
 
 if TYPE_CHECKING:
-    from assessment.scenario import Scenario
+    from assessment.settings.scenario import Scenario
     from vehicles.records import VehicleData
 
 log = logging.getLogger(__name__)
@@ -64,7 +64,7 @@ class CWCPoint:
     ci_high_ms: float = math.nan
     realisations: int = 0
     windowed_evaluations: int = 0
-    """Of ``evaluations``, those rerun in windows (``assessment.reruns``)."""
+    """Of ``evaluations``, those rerun in windows (``assessment.search.reruns``)."""
     retried_evaluations: int = 0
     """Of ``evaluations``, those with a run that failed and was repeated with a smaller time step
     (:data:`RETRY_STEP_FACTOR`)."""
@@ -101,7 +101,7 @@ class PointModel:
     histories, and the reference of reruns in windows); ``places`` where each transient evaluation's
     maximum was read, (run, running gear, time [s]) by wind speed (``WindModel.unloading_and_place``; for
     the search's same-branch test); ``windowed`` how many evaluations were rerun in windows
-    (``assessment.reruns``; ``search.windowed_reruns``, on a model that can restart and a wind model whose
+    (``assessment.search.reruns``; ``search.windowed_reruns``, on a model that can restart and a wind model whose
     result is a maximum over time).
     """
 
@@ -191,7 +191,7 @@ class PointModel:
         return self._settling[1]
 
     def _in_windows(self, wind_speed_ms: float, runs: list) -> tuple[np.ndarray, tuple] | None:
-        """The evaluation rerun in windows of the reference (``assessment.reruns``), or None: a full run."""
+        """The evaluation rerun in windows of the reference (``assessment.search.reruns``), or None: a full run."""
         if self._reference is None:
             return None
         s = self.scenario
@@ -255,7 +255,7 @@ class QuasiStaticGuess:
     filtered lee-rail moment the static equilibrium of a model with a static path (:data:`ESTIMATE_MODEL`
     of the same vehicle) gives the unloading. Its maximum S(u) is the quasi-static
     response to the same wind; its root S(u) = limit and its slope there start the secant search of the
-    transient model (``assessment.search.critical_wind_speed_from_guess``). Dynamic amplification and
+    transient model (``assessment.search.roots.critical_wind_speed_from_guess``). Dynamic amplification and
     the differences between the models are what the secant steps correct.
     """
 
@@ -265,7 +265,7 @@ class QuasiStaticGuess:
 
     def unloading(self, wind_speed_ms: float) -> float:
         """S(u): the largest static unloading at the peaks of the filtered loads of the point's runs [-]."""
-        from assessment.filtering import lowpass
+        from assessment.criterion.filtering import lowpass
         s = self.ctx.scenario
         wind = wind_model(s.wind_model)
         worst = -np.inf
@@ -537,7 +537,7 @@ def write_contact_view(path: str | Path, model: PointModel) -> dict:
     The instant is the one the time-history figure marks (``WindModel.assessed_instant``: the maximum of
     the filtered unloading for gusts and turbulence, the settled end for steady wind); the wheelset is the
     leading one of the running gear of that value. Written: ``path`` (CSV of the drawn profiles and
-    points) and its ``.json`` (angles, forces, pose; ``assessment.plots.multibody.save_contact_data``).
+    points) and its ``.json`` (angles, forces, pose; ``vehicles.multibody.views.save_contact_data``).
 
     Parameters
     ----------
@@ -552,7 +552,7 @@ def write_contact_view(path: str | Path, model: PointModel) -> dict:
         The contact view (``vehicles.multibody.views.contact_view``) with ``gear``, ``run``,
         ``unloading_filtered`` and ``wind_speed_ms``.
     """
-    from assessment.plots.multibody import save_contact_data
+    from vehicles.multibody.views import save_contact_data
 
     wind_speed_ms, runs, results = model.last
     filtered = [filtered_unloading(r, model.scenario) for r in results]

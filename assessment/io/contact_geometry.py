@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from assessment.outputs import check_output_file, write_text_atomic
+from assessment.io.outputs import check_output_file, write_text_atomic
 from vehicles.wheel_rail import geometry, profiles
 from vehicles.wheel_rail.parameters import ContactSetup
 from wind.records import InputError
@@ -168,7 +168,7 @@ def contact_geometry(out: str | Path, y_mm, *, wheel: str | Path | None = None, 
     if y_mm.min() <= -3.0 and y_mm.max() >= 3.0:
         summary["equivalent_conicity_3mm"] = geometry.equivalent_conicity(ch.y, ch.delta_r, 3e-3)
     if plot:
-        from assessment.outputs import save_figure
+        from assessment.io.outputs import save_figure
         from assessment.plots.contact import plot_contact_characteristic
         fig = plot_contact_characteristic(y_mm, m_to_mm(ch.delta_r), ch.contact_angle_right_rad,
                                           ch.contact_angle_left_rad,

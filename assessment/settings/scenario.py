@@ -3,9 +3,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from assessment.filtering import FilterSettings
-from assessment.reference import DECISION_RULES
-from assessment.wind_models import WIND_MODELS
+from assessment.criterion.filtering import FilterSettings
+from assessment.criterion.reference import DECISION_RULES
+from assessment.settings.wind_models import WIND_MODELS
 from vehicles.contract import SolverSettings
 from vehicles.registry import MODELS
 from wind.records import FieldError, describe, spec
@@ -67,7 +67,7 @@ class SearchSettings:
         "within 5 % of its maximum, each started from that run's state the model's settling time (ten time "
         "constants of its slowest mode near the mean wind: 25.6 s on the default coach, about 30 s on the "
         "multibody car) plus the filter's 4 s earlier; a growth-ratio test sends doubtful cases to a full run "
-        "(assessment.reruns); "
+        "(assessment.search.reruns); "
         "false: every evaluation is a full run", True)
 
 
@@ -113,7 +113,7 @@ class Scenario:
     allow_a_q_outside_standard_range: bool = spec("-", "accept |a_q| > 1 m/s^2", False)
     wind_angle_deg: float = spec("deg", "angle between track and wind (90: crosswind)", 90.0, min=0.0, max=180.0)
     wind_side: str = spec("-", "side the wind comes from", "right", choices=("right", "left"))
-    wind_model: str = spec("-", "wind model (assessment.wind_models)", "steady", choices=tuple(WIND_MODELS))
+    wind_model: str = spec("-", "wind model (assessment.settings.wind_models)", "steady", choices=tuple(WIND_MODELS))
     air_density: float = spec("kg/m^3", "air density rho", 1.225, min_exclusive=0.5, max=2.0)
     gravity: float = spec("m/s^2", "gravitational acceleration", 9.81, min_exclusive=9.0, max=10.5)
     reference_curves: tuple[str, ...] = spec("-", "reference curve files, relative to this file", ())

@@ -1,7 +1,7 @@
 """One run of the multibody car that a user can watch: Exudyn's solution file, an end-view GIF, the contact figure.
 
 :func:`animate` is what ``run_cwc.py animate`` calls (and an interactive session the same way): it opens
-the case of one point as a CWC run does (``assessment.evaluation.open_point_case``, with graphics on the
+the case of one point as a CWC run does (``assessment.search.evaluation.open_point_case``, with graphics on the
 bodies), runs the wind model's first run at one wind speed with Exudyn's coordinates solution file switched
 on, and writes into the output folder:
 
@@ -21,7 +21,7 @@ import json
 import time
 from pathlib import Path
 
-from assessment.inputs import Inputs
+from assessment.io.inputs import Inputs
 from wind.records import InputError
 
 SOLUTION_FILE = "solution.txt"
@@ -40,7 +40,7 @@ def animate(inputs: Inputs, out, wind_speed_ms: float, *, exaggeration: float = 
 
     Parameters
     ----------
-    inputs : assessment.inputs.Inputs
+    inputs : assessment.io.inputs.Inputs
         Vehicle and scenario; the point is the scenario's first train speed and first a_q, its wind model,
         wind angle and side (the first realisation of a stochastic model, the first run of a gust).
     out : str or Path
@@ -70,9 +70,10 @@ def animate(inputs: Inputs, out, wind_speed_ms: float, *, exaggeration: float = 
     wind.records.InputError
         A model without bodies to show, or a wind speed beyond the scenario's search range.
     """
-    from assessment.evaluation import PointModel, filtered_unloading, open_point_case
-    from assessment.plots.multibody import animate_end_view, plot_contact_view, save_contact_data
-    from assessment.wind_models import wind_model
+    from assessment.search.evaluation import PointModel, filtered_unloading, open_point_case
+    from assessment.plots.multibody import animate_end_view, plot_contact_view
+    from vehicles.multibody.views import save_contact_data
+    from assessment.settings.wind_models import wind_model
     from vehicles.multibody.views import end_view
     from wind.units import kmh_to_ms
 

@@ -5,7 +5,7 @@ stable ``point_id``; ``evaluate(point) -> dict`` is a top-level (picklable, impo
 
 * **Executors.** Planning (store, resume), records and order belong to the engine; where the points
   are computed is an executor (:class:`SweepExecutor`): :class:`LocalProcesses` (the default,
-  described below), :class:`InProcess`, or Dask (:mod:`assessment.dask_executor`, imported only when
+  described below), :class:`InProcess`, or Dask (:mod:`assessment.runs.dask_executor`, imported only when
   chosen). Every executor runs :func:`evaluate_outcome` and hands the outcomes back to this process,
   which writes the records, so a run means the same whichever executor computed it.
 * **Processes, not threads** (Exudyn's own threads gain nothing on these models, processes scale with the
@@ -32,7 +32,7 @@ stable ``point_id``; ``evaluate(point) -> dict`` is a top-level (picklable, impo
   other points in flight are queued again (they lose their partial work, nothing else). A resumed
   run recomputes timed-out points (the limit belongs to the run, not to the point). Needs worker
   processes (not ``in_process``).
-* **Store and resume.** With a :class:`~assessment.store.ResultStore`, each finished point is written
+* **Store and resume.** With a :class:`~assessment.runs.store.ResultStore`, each finished point is written
   atomically by this (parent) process as soon as it finishes. ``resume=True`` reuses valid records;
   damaged records are reported and recomputed, stale ones (other inputs) recomputed.
 * **Output.** Worker stdout is redirected to stderr, so the caller's stdout stays machine readable.
@@ -59,8 +59,8 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import wait as wait_connections
 from typing import Any, Callable, Mapping, Sequence
 
-from assessment.exit_codes import ENVIRONMENT_ERRNOS, ExitCode
-from assessment.store import (STATUS_FAILED, STATUS_OK, CanonicalJSONError, NonFiniteValueError,
+from assessment.settings.exit_codes import ENVIRONMENT_ERRNOS, ExitCode
+from assessment.runs.store import (STATUS_FAILED, STATUS_OK, CanonicalJSONError, NonFiniteValueError,
                               PointRecord, ResultStore, SweepInputError, canonical_json,
                               check_point_id, inputs_hash)
 
@@ -615,7 +615,7 @@ class SweepExecutor:
     * on ``KeyboardInterrupt``, stop or cancel its work and let the exception propagate.
 
     Subclasses: :class:`LocalProcesses` (the default), :class:`InProcess`, and
-    :class:`assessment.dask_executor.DaskExecutor`.
+    :class:`assessment.runs.dask_executor.DaskExecutor`.
     """
 
     name = "executor"
@@ -706,11 +706,11 @@ def run_sweep(points: Sequence[Mapping[str, Any]], evaluate: Callable[[dict], di
         Worker processes; None means the CPUs available to this process (``os.cpu_count()`` reduced
         to the affinity mask). Never more workers than points to compute. [-]
     store : ResultStore or None
-        Where each finished point is written atomically (see :func:`assessment.store.prepare`). [-]
+        Where each finished point is written atomically (see :func:`assessment.runs.store.prepare`). [-]
     resume : bool
         Reuse the valid records of ``store``; compute only missing, damaged and stale points. [-]
     progress : Progress or None
-        Reporter (:class:`assessment.progress.Progress`); None is silent. [-]
+        Reporter (:class:`assessment.runs.progress.Progress`); None is silent. [-]
     start_method : str
         ``"spawn"``, ``"forkserver"`` or ``"fork"``; default :data:`DEFAULT_START_METHOD`, see the
         module docstring. [-]
@@ -724,7 +724,7 @@ def run_sweep(points: Sequence[Mapping[str, Any]], evaluate: Callable[[dict], di
         Local processes count from the submission, Dask from the start on a worker (see
         docs/production-runs.md). Not with ``in_process``. [s]
     executor : SweepExecutor or None
-        Where the points are computed, e.g. :class:`assessment.dask_executor.DaskExecutor`; None:
+        Where the points are computed, e.g. :class:`assessment.runs.dask_executor.DaskExecutor`; None:
         :class:`LocalProcesses` with ``jobs`` and ``start_method`` (or :class:`InProcess` with
         ``in_process``). Given, it replaces those three arguments. [-]
 

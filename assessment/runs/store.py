@@ -563,7 +563,7 @@ def prepare(folder: str | os.PathLike, resume: bool = False, force: bool = False
         to overwrite) and start again. [-]
     on_locked : callable, optional
         Called once the lock is held and the folder may be used, before any record is deleted: the
-        caller marks its own outputs as unfinished there (``assessment.outputs.begin_outputs``), so that
+        caller marks its own outputs as unfinished there (``assessment.io.outputs.begin_outputs``), so that
         no moment exists at which an earlier run's complete-looking files sit beside a cleared store.
 
     Returns

@@ -24,17 +24,18 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from assessment.filtering import filtered_maximum, lowpass
-from assessment.reference import WIND_SPEED_DEFINITIONS
-from assessment.statistics import realisation_generator
-from assessment.unloading import gear_unloading
+from assessment.criterion.filtering import filtered_maximum, lowpass
+from assessment.criterion.reference import WIND_SPEED_DEFINITIONS
+from assessment.criterion.statistics import realisation_generator
+from assessment.criterion.unloading import gear_unloading
 from wind.gust import reported_from_mean_ms, running_gear_wind_speeds_ms
 from wind.histories import gust_history, steady_history, time_grid, turbulent_history
 from wind.turbulence import component_fluctuations, harmonic_components, simulation_duration_s
 
 if TYPE_CHECKING:
-    from assessment.scenario import Scenario
     from vehicles.contract import CaseResult
+# The methods take the scenario record (assessment.settings.scenario.Scenario) unannotated: the record imports
+# this table (its wind_model choices), and the import goes one way.
 
 SETTLE_WINDOW_S = 2.0
 """A steady-wind transient run counts as settled when its filtered unloading changes by less than
@@ -84,7 +85,7 @@ class PointContext:
     """What the load histories of one point depend on (besides the wind speed)."""
 
     aerodynamics: object          # wind.coefficients.AeroCoefficients
-    scenario: object              # assessment.scenario.Scenario
+    scenario: object              # assessment.settings.scenario.Scenario
     train_speed_ms: float
     wind_angle_rad: float
     gear_positions_m: tuple
@@ -148,7 +149,7 @@ def largest_filtered_unloading(time_s: Sequence[np.ndarray], filtered: Sequence[
     return best
 
 
-def filtered_unloading(result: CaseResult, scenario: Scenario) -> np.ndarray:
+def filtered_unloading(result: CaseResult, scenario) -> np.ndarray:
     """Unloading time histories per running gear after the low-pass filter, shape (n, n_gears) [-]."""
     dt = float(result.time_s[1] - result.time_s[0])
     u = _overturning_clipped(result)
@@ -167,22 +168,23 @@ class WindModel:
     """Search bracket around the static steady critical wind speed u_s, as multiples of u_s."""
     reads_maximum_over_time = True
     """The result is the maximum of the filtered unloading over time (so an evaluation near an earlier one can be
-    rerun in windows around that one's largest values, ``assessment.reruns``)."""
+    rerun in windows around that one's largest values, ``assessment.search.reruns``)."""
 
-    def wind_speed_key(self, scenario: Scenario) -> str:
-        """Which wind speed ``critical_wind_speed_ms`` is: a key of ``assessment.reference.WIND_SPEED_DEFINITIONS``
+    def wind_speed_key(self, scenario) -> str:
+        """Which wind speed ``critical_wind_speed_ms`` is: a key of
+        ``assessment.criterion.reference.WIND_SPEED_DEFINITIONS``
         (the reference curves declare theirs, and only like is compared with like)."""
         raise NotImplementedError
 
-    def wind_speed_definition(self, scenario: Scenario) -> str:
+    def wind_speed_definition(self, scenario) -> str:
         """What ``critical_wind_speed_ms`` refers to, in words (cwc.csv, the figures, the report)."""
         return WIND_SPEED_DEFINITIONS[self.wind_speed_key(scenario)]
 
-    def realisations(self, scenario: Scenario) -> tuple:
+    def realisations(self, scenario) -> tuple:
         """Realisation indices of a point (-1: a deterministic model)."""
         return (-1,)
 
-    def required_yaw_deg(self, scenario: Scenario, largest_steady_yaw_deg: float) -> float:
+    def required_yaw_deg(self, scenario, largest_steady_yaw_deg: float) -> float:
         """Largest yaw angle the coefficient table must cover [deg]."""
         return largest_steady_yaw_deg
 
@@ -190,7 +192,7 @@ class WindModel:
         """The transient runs of one evaluation at (mean) wind speed ``wind_speed_ms``."""
         raise NotImplementedError
 
-    def run_duration_s(self, scenario: Scenario) -> float:
+    def run_duration_s(self, scenario) -> float:
         """Simulated time of one transient run [s] (the steady path's ``solver.end_time_s``)."""
         return scenario.solver.end_time_s
 
@@ -217,13 +219,13 @@ class WindModel:
             per_gear = peaks if per_gear is None else np.maximum(per_gear, peaks)
         return per_gear, place
 
-    def assessed_instant(self, scenario: Scenario, time_s: Sequence[np.ndarray],
+    def assessed_instant(self, scenario, time_s: Sequence[np.ndarray],
                          filtered: Sequence[np.ndarray]) -> AssessedInstant:
         """The run, running gear and sample whose filtered unloading is the evaluation's result.
 
         Parameters
         ----------
-        scenario : Scenario
+        scenario : assessment.settings.scenario.Scenario
             The scenario (assessment start time, end time).
         time_s : sequence of ndarray
             Time grid of each run [s].
@@ -238,12 +240,12 @@ class WindModel:
         """
         return largest_filtered_unloading(time_s, filtered, scenario.unsteady.assessment_start_time_s)
 
-    def bracket(self, scenario: Scenario, static_critical_ms: float) -> tuple[float, float]:
+    def bracket(self, scenario, static_critical_ms: float) -> tuple[float, float]:
         """Search bracket from the static steady critical wind speed [m/s]."""
         lo, hi = self.bracket_factors
         return (lo * static_critical_ms, min(hi * static_critical_ms, scenario.search.max_wind_speed_ms))
 
-    def reported_ms(self, scenario: Scenario, wind_speed_ms: float) -> float:
+    def reported_ms(self, scenario, wind_speed_ms: float) -> float:
         """The wind speed a result is reported in, from the searched one [m/s]."""
         return wind_speed_ms
 
@@ -256,7 +258,7 @@ class Steady(WindModel):
     uses_unsteady_constants = False
     bracket_factors = (0.995, 1.005)   # the transient steady path lands on the static result
 
-    def wind_speed_key(self, scenario: Scenario) -> str:
+    def wind_speed_key(self, scenario) -> str:
         return "steady"
 
     def runs(self, ctx: PointContext, wind_speed_ms: float) -> list[Run]:
@@ -292,7 +294,7 @@ class Steady(WindModel):
                                   "solver.end_time_s")
         return filtered[-1]
 
-    def assessed_instant(self, scenario: Scenario, time_s: Sequence[np.ndarray],
+    def assessed_instant(self, scenario, time_s: Sequence[np.ndarray],
                          filtered: Sequence[np.ndarray]) -> AssessedInstant:
         """The settled end of the run (what :meth:`unloading` reads), the running gear with the larger value
         there; a run the model stopped early (lift-off) is read at its maximum over time."""
@@ -308,10 +310,10 @@ class ChineseHat(WindModel):
     name = "chinese_hat"
     label = "Chinese-hat gust"
 
-    def wind_speed_key(self, scenario: Scenario) -> str:
+    def wind_speed_key(self, scenario) -> str:
         return f"gust_{scenario.gust.reported_speed}"
 
-    def required_yaw_deg(self, scenario: Scenario, largest_steady_yaw_deg: float) -> float:
+    def required_yaw_deg(self, scenario, largest_steady_yaw_deg: float) -> float:
         # gust peaks exceed the searched (mean) wind speed: require the supremum of the yaw angle
         return max(largest_steady_yaw_deg, scenario.wind_angle_deg)
 
@@ -330,16 +332,16 @@ class ChineseHat(WindModel):
             out.append(Run(history, wind, end))
         return out
 
-    def bracket(self, scenario: Scenario, static_critical_ms: float) -> tuple[float, float]:
+    def bracket(self, scenario, static_critical_ms: float) -> tuple[float, float]:
         g = scenario.gust.gust_factor      # the search runs on the mean wind; the peak does the damage
         return (0.95 / g * static_critical_ms,
                 min(1.25 / g * static_critical_ms, scenario.search.max_wind_speed_ms))
 
-    def reported_ms(self, scenario: Scenario, wind_speed_ms: float) -> float:
+    def reported_ms(self, scenario, wind_speed_ms: float) -> float:
         return float(reported_from_mean_ms(wind_speed_ms, scenario.gust)) if math.isfinite(wind_speed_ms) \
             else wind_speed_ms
 
-    def run_duration_s(self, scenario: Scenario) -> float:
+    def run_duration_s(self, scenario) -> float:
         return scenario.unsteady.gust_end_time_s
 
 
@@ -351,13 +353,13 @@ class Stochastic(WindModel):
     # linearised loads (docs/wind.md); a bracket that misses is widened by the search
     bracket_factors = (0.6, 0.85)
 
-    def wind_speed_key(self, scenario: Scenario) -> str:
+    def wind_speed_key(self, scenario) -> str:
         return "stochastic_mean"
 
-    def realisations(self, scenario: Scenario) -> tuple:
+    def realisations(self, scenario) -> tuple:
         return tuple(range(scenario.unsteady.realisations))
 
-    def run_duration_s(self, scenario: Scenario) -> float:
+    def run_duration_s(self, scenario) -> float:
         return simulation_duration_s(scenario.turbulence.min_frequency_hz, ramp_allowance_s=10.0)
 
     def runs(self, ctx: PointContext, wind_speed_ms: float) -> list[Run]:

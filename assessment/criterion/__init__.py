@@ -1,0 +1,5 @@
+"""The criterion: the wheel unloading, its low-pass filter, the statistics of the stochastic method
+(Annex J), the reference curves and how a point is judged against them.
+
+Pure: imports only ``wind`` and the vehicle records and contract; nothing of the assessment.
+"""
