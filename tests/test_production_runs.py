@@ -89,7 +89,7 @@ def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):
     assert (cut / "cwc.csv").read_bytes() == (full / "cwc.csv").read_bytes()
 
 
-@pytest.mark.slow   # 10 s; the lock itself is tested in tests/assessment/test_store.py
+@pytest.mark.slow   # 10 s; the lock itself is tested in tests/assessment/runs/test_store.py
 def test_a_second_run_into_a_busy_folder_is_refused_and_the_first_completes(tmp_path, capsys):
     out = tmp_path / "o"
     first = _cli(TRANSIENT + ["--jobs", "1", "--out", str(out)])

@@ -28,8 +28,8 @@ from assessment.plots.studies import plot_optimisation, plot_risk, plot_tornado,
 from assessment.plots.wind import plot_admittance, plot_wheel_forces, plot_wind_history, plot_wind_spectra
 from assessment.runs.points import point_id
 from assessment.criterion.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, ReferenceCurve
-from tests.assessment.test_plots_fit import assert_fits, stochastic_result
-from tests.assessment.test_plots_time_history import write_case
+from tests.assessment.plots.test_plots_fit import assert_fits, stochastic_result
+from tests.assessment.plots.test_plots_time_history import write_case
 
 RUN_ID = "CWC-20261225T011234Z-3fa2b1c9"
 VEHICLE = "test coach"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from assessment.plots.case import plot_case_file, time_history_instant
-from tests.assessment.test_plots_fit import assert_fits
+from tests.assessment.plots.test_plots_fit import assert_fits
 from tests.vehicles.five_mass_fixtures import default_scenario
 
 GEAR_COLUMNS = ["run", "time_s", "mean_wind_speed_ms", "wind_front_ms", "wind_rear_ms"] + \

@@ -16,7 +16,7 @@ from assessment.runs.sweep import (DEFAULT_START_METHOD, EXIT_INTERRUPTED, EXIT_
                               SweepInterrupted, run_sweep)
 from tests.assessment.sweep_dummies import make_points, polynomial, records_csv
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 FAILING = {2: "raise", 3: "nan", 4: "exit", 5: "inf_nested", 6: "list"}
 
 

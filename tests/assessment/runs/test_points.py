@@ -4,7 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 TIE = ("from assessment.runs.points import most_frequent_gear; "
        "print(most_frequent_gear(['rear', 'front', 'rear', 'front']))")

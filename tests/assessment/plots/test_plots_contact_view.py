@@ -17,7 +17,7 @@ from assessment.search.evaluation import PointModel, contact_view_file, filtered
     write_contact_view
 from assessment.plots.multibody import plot_contact_file
 from vehicles.multibody.views import load_contact_data
-from tests.assessment.test_plots_fit import assert_fits
+from tests.assessment.plots.test_plots_fit import assert_fits
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
 from tests.vehicles.multibody.test_views import polyline_distance
 

@@ -199,7 +199,7 @@ def test_the_store_of_a_dask_run_resumes_locally_and_the_other_way(dask_cluster,
 
 # ---------------------------------------------------------------------------------- subprocess runs
 
-from tests.assessment.test_sweep import (_driver, _kill_group, _wait_for_records,  # noqa: E402
+from tests.assessment.runs.test_sweep import (_driver, _kill_group, _wait_for_records,  # noqa: E402
                                          _wait_group_gone)
 
 needs_proc = pytest.mark.skipif(not os.path.exists("/proc/self/stat"), reason="needs /proc to watch the workers")
@@ -227,7 +227,7 @@ def test_a_run_on_its_own_local_cluster_keeps_dask_s_info_lines_off_stderr(tmp_p
     """The CLI on a LocalCluster of 1 worker, one steady five-mass point (about 4 s): with --quiet stderr
     is empty (it had about 35 INFO lines of the scheduler, nanny and worker), without only what is not
     Dask's INFO chatter remains."""
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     env = {**os.environ, "EXUDYN_SUPPRESS_UI_WINDOW_OPEN": "1", "MPLBACKEND": "Agg"}
     proc = subprocess.run([sys.executable, str(root / "run_cwc.py"), "--executor", "dask", "--dask-workers", "1",
                            "--speeds-kmh", "200", "--aq", "0", "--no-plot", "--out", str(tmp_path / "o")]
