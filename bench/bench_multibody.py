@@ -43,7 +43,7 @@ def _loadavg():
 
 def five_mass_run(vehicle, scenario, speed_ms, wind_ms):
     """The five-mass model's 110 s run of the same realisation and wind (its own 20 ms step), timed the same way."""
-    from vehicles.cases import FiveMassCase
+    from vehicles.five_mass.case import FiveMassCase
     settings = CaseSettings(train_speed_ms=speed_ms, a_q_ms2=0.0, wind_side=scenario.wind_side, solver=scenario.solver)
     case = FiveMassCase(vehicle, settings)
     try:

@@ -41,7 +41,7 @@ from wind.records import load_record
 from assessment.settings.scenario import Scenario
 from vehicles.records import load_vehicle
 from assessment.search.evaluation import evaluate_point
-v = load_vehicle({root!r} + "/assessment/data/vehicles/ice3_intermediate.yaml")
+v = load_vehicle({root!r} + "/vehicles/data/vehicles/ice3_intermediate.yaml")
 s = load_record(Scenario, {root!r} + "/assessment/data/scenarios/default.yaml")
 s = dataclasses.replace(s, solver=dataclasses.replace(s.solver, method="transient"))
 t = time.perf_counter()

@@ -139,7 +139,7 @@ import assessment.search.roots
 res = assessment.search.roots.critical_wind_speed(lambda u: 0.9 * (u / 33.0) ** 2)
 assert res.ok and abs(res.wind_speed_ms - 33.0) < 0.01
 try:
-    import vehicles.cases
+    import vehicles.exudyn_case
 except ImportError:
     print("blocked-ok")
 """

@@ -185,9 +185,9 @@ def test_a_worker_that_cannot_write_its_time_histories_exits_5(tmp_path, capsys,
 @pytest.mark.parametrize("stage", ["primary", "secondary"])
 def test_the_sag_limit_is_the_five_mass_models_own_static_deflection(tmp_path, stage):
     """The refusal's static deflection is the five-mass model's preload per side over the side's springs
-    (``vehicles.five_mass._preloads``, the offsets the model builds): a stiffness giving 0.49 m there is accepted,
+    (``vehicles.five_mass.build._preloads``, the offsets the model builds): a stiffness giving 0.49 m there is accepted,
     0.51 m refused."""
-    from vehicles import five_mass
+    from vehicles.five_mass import build as five_mass
     from vehicles.records import MAX_STATIC_DEFLECTION_M, STANDARD_GRAVITY, load_vehicle
     from wind.records import InputError
     base = load_vehicle(data_file("vehicles", "ice3_intermediate.yaml")).mechanics

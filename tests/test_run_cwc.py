@@ -142,7 +142,8 @@ def test_copy_inputs_copies_the_shipped_inputs_and_keeps_edited_copies(tmp_path,
     from assessment.settings.resources import data_dir
     folder = tmp_path / "inputs"
     assert run_cwc.main(["copy-inputs", str(folder)]) == 0
-    shipped = sorted(p.relative_to(data_dir()) for p in data_dir().rglob("*.yaml"))
+    shipped = sorted(p.relative_to(data_dir(package)) for package in ("assessment", "vehicles")
+                     for p in data_dir(package).rglob("*.yaml"))
     copied = sorted(p.relative_to(folder) for p in folder.rglob("*.yaml"))
     assert copied == shipped and len(shipped) > 5
     printed = capsys.readouterr().out.split()

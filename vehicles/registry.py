@@ -37,6 +37,11 @@ class ModelEntry:
     wheel_rail_contact : bool
         Whether the model uses the wheel-rail contact law (``vehicles.wheel_rail``), whose compiled or
         Python implementation run.json then names.
+    time_step_key : str or None
+        Key path in the vehicle file of the model's own transient time step (used where the scenario leaves the
+        step to the model); None: the model's case has a fixed default.
+    animated : bool
+        Whether the model has bodies to show (``run_cwc.py animate``: wheelsets, track, contact views).
     """
 
     name: str
@@ -47,6 +52,17 @@ class ModelEntry:
     max_time_step_s: float
     transient_path: bool = True
     wheel_rail_contact: bool = False
+    time_step_key: str | None = None
+    animated: bool = False
+
+    def time_step_s(self, vehicle) -> float | None:
+        """The model's own time step from the vehicle record (``vehicles.records.Vehicle``), or None."""
+        if self.time_step_key is None:
+            return None
+        value = vehicle
+        for name in self.time_step_key.split("."):
+            value = getattr(value, name, None)
+        return value
 
     def case_class(self):
         """The case class (imports the model's Exudyn assembly)."""
@@ -59,21 +75,28 @@ MODELS = {
         name="five_mass",
         description="five-mass model of EN 14067-6 Annex H (seed sec. 3.1): its 11 DOF (17 coordinates: bogie "
                     "x, pitch and yaw on stiff 30 Hz supports), wheel loads as reaction forces",
-        blocks=("mechanics",), case="vehicles.cases:FiveMassCase", static_path=True, max_time_step_s=0.05),
+        blocks=("mechanics",), case="vehicles.five_mass.case:FiveMassCase", static_path=True, max_time_step_s=0.05),
     "multibody": ModelEntry(
         name="multibody",
         description="multibody car with wheel-rail contact (seed sec. 3.2): 49 DOF with rigid wheelsets, 45 with "
                     "IRW sets; transient runs only (no static path: docs/multibody.md)",
         blocks=("multibody", "mechanics"), case="vehicles.multibody.case:MultibodyCase", static_path=False,
-        max_time_step_s=0.01, wheel_rail_contact=True),
+        max_time_step_s=0.01, wheel_rail_contact=True, time_step_key="multibody.time_step_s", animated=True),
     "quasi_static": ModelEntry(
         name="quasi_static",
         description="quasi-static equilibrium (docs/quasi-static.md): the five-mass bodies and suspension, small "
                     "displacements with the first-order weight terms, bump stops piecewise linear, pure numpy; "
                     "steady wind, static path only",
-        blocks=("mechanics",), case="vehicles.quasi_static:QuasiStaticCase", static_path=True,
+        blocks=("mechanics",), case="vehicles.quasi_static.case:QuasiStaticCase", static_path=True,
         max_time_step_s=0.05, transient_path=False),
 }
+
+
+DEFAULT_MODEL = "five_mass"
+"""The model a scenario uses when it names none."""
+ESTIMATE_MODEL = "quasi_static"
+"""The model whose static equilibria give the searches their first guess and the unsteady runs their yaw coverage:
+a numpy solve without Exudyn, for the mechanics every model shares."""
 
 
 def model(name: str) -> ModelEntry:

@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 from assessment.io.inputs import Inputs
+from vehicles.registry import MODELS
 from wind.records import InputError
 
 SOLUTION_FILE = "solution.txt"
@@ -30,8 +31,6 @@ CONTACT_FILE = "contact.csv"
 SUMMARY_FILE = "animate.json"
 SOLUTION_PERIOD_S = 0.02
 """Default write period of the solution file [s] (a smooth replay at 50 frames per second)."""
-ANIMATED_MODELS = ("multibody",)
-"""Models with bodies to show (the five-mass model has no wheels or track)."""
 
 
 def animate(inputs: Inputs, out, wind_speed_ms: float, *, exaggeration: float = 3.0, frame_period_s: float = 0.5,
@@ -79,9 +78,10 @@ def animate(inputs: Inputs, out, wind_speed_ms: float, *, exaggeration: float = 
 
     say = progress or (lambda text: None)
     scenario = inputs.scenario
-    if scenario.model not in ANIMATED_MODELS:
-        raise InputError(f"--model {scenario.model}: animate shows the bodies of the {' or '.join(ANIMATED_MODELS)} "
-                         "model; give --model multibody")
+    animated = [name for name, entry in MODELS.items() if entry.animated]
+    if not MODELS[scenario.model].animated:
+        raise InputError(f"--model {scenario.model}: animate shows the bodies of the {' or '.join(animated)} model "
+                         f"(this one has no wheels or track to show); give --model {animated[0]}")
     if not 0.0 < wind_speed_ms <= scenario.search.max_wind_speed_ms:
         raise InputError(f"--wind-speed {wind_speed_ms:g}: expected a wind speed above 0 and at most the scenario's "
                          f"search.max_wind_speed_ms ({scenario.search.max_wind_speed_ms:g} m/s)")

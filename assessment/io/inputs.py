@@ -230,10 +230,11 @@ def check_step_count(scenario: Scenario, scenario_file: str | Path = "", overrid
         return
     file, key = (overrides or Overrides()).where("solver.time_step_s", scenario_file)
     if step is None:
-        mb = getattr(getattr(vehicle, "vehicle", None), "multibody", None)
-        if scenario.model != "multibody" or mb is None:
+        entry = model_entry(scenario.model)
+        step = entry.time_step_s(vehicle.vehicle) if vehicle is not None else None
+        if step is None:
             return
-        step, file, key = mb.time_step_s, vehicle.vehicle_file, "multibody.time_step_s"
+        file, key = vehicle.vehicle_file, entry.time_step_key
     duration = wind.run_duration_s(scenario)
     steps = duration / step
     if steps > MAX_TRANSIENT_STEPS:

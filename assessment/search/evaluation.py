@@ -25,6 +25,7 @@ from assessment.search.roots import critical_wind_speed, critical_wind_speed_fro
 from assessment.criterion.unloading import critical_gear, gear_unloading
 from assessment.settings.wind_models import PointContext, filtered_unloading, wind_model
 from vehicles.contract import CaseSettings, SimulationError, VehicleCase
+from vehicles.registry import ESTIMATE_MODEL
 from wind.loads import steady_loads
 from wind.units import deg_to_rad, kmh_to_ms
 
@@ -34,7 +35,6 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-ESTIMATE_MODEL = "quasi_static"
 """Model whose static path gives the quasi-static first guess of every transient search and the search
 bracket of models without a static path: the quasi-static equilibrium (docs/quasi-static.md), within
 0.07 m/s of the five-mass model's static critical wind speed, from a numpy solve where the Exudyn models solve
@@ -222,7 +222,7 @@ def static_unloading(case: VehicleCase, ctx: PointContext, wind_speed_ms: float)
 
 def _estimated_bracket(case, vehicle_data, scenario, ctx: PointContext, a_q_ms2: float):
     """Search bracket from the cheap static steady-wind critical speed (of this model, or of
-    :data:`ESTIMATE_MODEL` for the same vehicle where this model has no static path)."""
+    ``vehicles.registry.ESTIMATE_MODEL`` for the same vehicle where this model has no static path)."""
     search = scenario.search
     if case.has_static_path:
         return _bracket_from(case, scenario, ctx)
@@ -252,7 +252,7 @@ class QuasiStaticGuess:
 
     At a wind speed u the point's own load histories (the same gust placement or turbulence realisation
     as the transient runs) are filtered like the unloading (the 2 Hz filter); at the largest peaks of the
-    filtered lee-rail moment the static equilibrium of a model with a static path (:data:`ESTIMATE_MODEL`
+    filtered lee-rail moment the static equilibrium of a model with a static path (``vehicles.registry.ESTIMATE_MODEL``
     of the same vehicle) gives the unloading. Its maximum S(u) is the quasi-static
     response to the same wind; its root S(u) = limit and its slope there start the secant search of the
     transient model (``assessment.search.roots.critical_wind_speed_from_guess``). Dynamic amplification and
@@ -372,8 +372,8 @@ def _peaks(values: np.ndarray, start: int, separation: int, count: int) -> list:
 def _quasi_static_start(case, vehicle_data, scenario, ctx: PointContext, a_q_ms2: float):
     """(guess, slope) of :class:`QuasiStaticGuess` for a transient point, or None.
 
-    The static equilibria come from :data:`ESTIMATE_MODEL` for every model: a numpy solve, where the model's
-    own static solutions would make a large part of a search's cost (docs/benchmarks.md, "The stochastic CWC
+    The static equilibria come from ``vehicles.registry.ESTIMATE_MODEL`` for every model: a numpy solve, where the
+    model's own static solutions would make a large part of a search's cost (docs/benchmarks.md, "The stochastic CWC
     after the cost work"); the guess only starts the secant steps, which correct the difference.
     """
     with open_point_case(vehicle_data, scenario, ctx.train_speed_ms, a_q_ms2, model=ESTIMATE_MODEL) as other:

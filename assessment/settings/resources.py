@@ -1,4 +1,9 @@
-"""The files shipped with the tool: the inputs (package data under ``assessment/data``) and the documentation.
+"""The files shipped with the tool: the inputs (package data) and the documentation.
+
+The vehicle files and their aerodynamic coefficients live with the vehicles (``vehicles/data/``), the scenarios,
+reference curves and wind climates with the assessment (``assessment/data/``); each kind is one sub-folder
+(:data:`INPUT_KINDS`, :data:`INPUT_PACKAGES`), and ``copy-inputs`` copies them into one folder with those
+sub-folders, where a vehicle file's ``aerodynamics_file: ../aero/...`` finds its coefficients as it does here.
 
 The inputs are found with :mod:`importlib.resources`, so the defaults work from a checkout, an editable
 install and a plain ``pip install`` alike. ``run_cwc.py copy-inputs DIR`` copies them for editing; an option
@@ -19,18 +24,26 @@ DATA_PACKAGE = "assessment"
 INPUT_KINDS = {"vehicles": "vehicle", "aero": "aerodynamic coefficients", "scenarios": "scenario",
                "reference_curves": "reference curve", "climates": "wind climate"}
 """The sub-folders of the shipped inputs and what each holds."""
+INPUT_PACKAGES = {"vehicles": "vehicles", "aero": "vehicles", "scenarios": DATA_PACKAGE,
+                  "reference_curves": DATA_PACKAGE, "climates": DATA_PACKAGE}
+"""The package whose ``data/`` folder holds each kind."""
 DOCS_SHARE = ("share", "crosswind-cwc", "docs")
 """Where the documentation is installed, below the installation's data prefix (setup.cfg, data_files)."""
 
 
-def data_dir() -> Path:
-    """Folder of the shipped inputs (``vehicles/``, ``aero/``, ``scenarios/``, ``reference_curves/``)."""
-    return Path(str(files(DATA_PACKAGE) / "data"))
+def data_dir(package: str = DATA_PACKAGE) -> Path:
+    """The ``data/`` folder of a package (default: the assessment's: scenarios, reference curves, climates)."""
+    return Path(str(files(package) / "data"))
 
 
-def data_file(*parts: str) -> Path:
+def kind_dir(kind: str) -> Path:
+    """The folder of one kind of shipped input (a key of :data:`INPUT_KINDS`)."""
+    return data_dir(INPUT_PACKAGES[kind]) / kind
+
+
+def data_file(kind: str, name: str) -> Path:
     """Path of one shipped input file, e.g. ``data_file("vehicles", "ice3_intermediate.yaml")``."""
-    return data_dir().joinpath(*parts)
+    return kind_dir(kind) / name
 
 
 def default_vehicle_file() -> Path:
@@ -55,8 +68,8 @@ def copy_inputs(folder: str | Path) -> tuple[list[Path], list[Path]]:
     import shutil
     target = Path(folder)
     copied, kept = [], []
-    for source in sorted(data_dir().rglob("*.yaml")):
-        dest = target / source.relative_to(data_dir())
+    for source in sorted(f for kind in INPUT_KINDS for f in kind_dir(kind).glob("*.yaml")):
+        dest = target / source.parent.name / source.name
         if dest.exists():
             kept.append(dest)
             continue
@@ -68,7 +81,7 @@ def copy_inputs(folder: str | Path) -> tuple[list[Path], list[Path]]:
 
 def shipped_inputs(kind: str) -> dict[str, Path]:
     """The shipped inputs of one kind (a key of :data:`INPUT_KINDS`) by name (the file name without ``.yaml``)."""
-    return {f.stem: f for f in sorted((data_dir() / kind).glob("*.yaml"))}
+    return {f.stem: f for f in sorted(kind_dir(kind).glob("*.yaml"))}
 
 
 def shipped_input(kind: str, text: str) -> Path | None:

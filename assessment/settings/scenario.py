@@ -7,7 +7,7 @@ from assessment.criterion.filtering import FilterSettings
 from assessment.criterion.reference import DECISION_RULES
 from assessment.settings.wind_models import WIND_MODELS
 from vehicles.contract import SolverSettings
-from vehicles.registry import MODELS
+from vehicles.registry import DEFAULT_MODEL, MODELS
 from wind.records import FieldError, describe, spec
 from wind.admittance import AdmittanceSet
 from wind.gust import ChineseHatParameters
@@ -105,7 +105,7 @@ class Scenario:
                                  "declares it, e.g. 'EN 14067-6:2018'; empty: not declared (reports say so)", "")
     reference_curve_source: str = spec("-", "document, edition and table the reference curves are transcribed "
                                        "from, as the user declares it; empty: not declared (reports say so)", "")
-    model: str = spec("-", "vehicle model (vehicles.registry)", "five_mass", choices=tuple(MODELS))
+    model: str = spec("-", "vehicle model (vehicles.registry)", DEFAULT_MODEL, choices=tuple(MODELS))
     train_speeds_kmh: tuple = spec("km/h", "train speeds of the CWC", DEFAULT_TRAIN_SPEEDS_KMH, min=0.0,
                                    max=600.0, increasing=True, min_length=1, max_length=MAX_LIST_ENTRIES)
     a_q_ms2: tuple = spec("m/s^2", "unbalanced lateral accelerations (positive: same way as the wind side force)",

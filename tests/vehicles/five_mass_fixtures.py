@@ -4,7 +4,7 @@ import dataclasses
 from assessment.settings.resources import data_file
 from assessment.settings.scenario import Scenario
 from assessment.criterion.unloading import gear_unloading
-from vehicles.cases import FiveMassCase
+from vehicles.five_mass.case import FiveMassCase
 from vehicles.contract import CaseSettings, SolverSettings
 from vehicles.records import load_vehicle
 from wind.records import load_record

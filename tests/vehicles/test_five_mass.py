@@ -33,7 +33,7 @@ def test_eleven_degrees_of_freedom_and_stiff_bogie_supports(vehicle, solver, rea
     The vehicle's modes shift only through the supports' compliance: the shift must fall with their
     stiffness (at twice the frequency to at most a third), and at the default stay below 1e-4 (observed
     2e-6; a modal test of a vehicle resolves about 1e-2)."""
-    from vehicles import five_mass
+    from vehicles.five_mass import build as five_mass
     mech = dataclasses.replace(vehicle.mechanics, drag_reaction_height=reaction_height)
 
     def frequencies(bodies):
@@ -328,7 +328,7 @@ def test_ground_fixed_wheelsets_equal_wheelset_bodies_with_joint_reactions(vehic
     Q0 (observed 3e-8). Transient to 1e-5 in dQ/Q0, a Newton relative tolerance of 1e-5 acting on
     differently sized systems (observed 2e-6)."""
     from assessment.search.evaluation import PointModel
-    from vehicles import five_mass
+    from vehicles.five_mass import build as five_mass
     cases = ((0.6, 250, 36.0), (-0.5, 120, 31.0), (0.0, 300, 25.0))
     difference = {}
     for frequency in (five_mass.BOGIE_SUPPORT_FREQUENCY_HZ, 2 * five_mass.BOGIE_SUPPORT_FREQUENCY_HZ):
@@ -387,7 +387,7 @@ def test_stage_law_skipping_closed_stops_equals_the_plain_sum(vehicle):
     its smaller gap) against the same law without any test (every hinge summed), in states from open stops
     to every stop in contact on either side; and its numpy form (np.maximum, np.where, as primary_outputs
     replays it) against the scalar one, vectorised over the same states."""
-    from vehicles import five_mass
+    from vehicles.five_mass import build as five_mass
     from vehicles.characteristics import float_select
     from vehicles.records import BumpStop
     stop = BumpStop(deflection=(0.0, 0.01, 0.02), force=(0.0, 1e4, 5e4), clearance_positive=0.03,

@@ -12,7 +12,7 @@ from exudyn.itemInterface import SensorObject
 
 from assessment.search.evaluation import PointModel
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle, five_mass_case, with_mechanics
-from vehicles import five_mass
+from vehicles.five_mass import build as five_mass
 from vehicles.records import BumpStop
 
 

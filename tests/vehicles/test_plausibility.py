@@ -12,12 +12,12 @@ import yaml
 
 import run_cwc
 from assessment.io.inputs import load_inputs
-from assessment.settings.resources import data_dir, shipped_inputs
+from assessment.settings.resources import data_file, shipped_inputs
 from vehicles.plausibility import ENVELOPE, ENVELOPE_SOURCE, check_vehicle
 from vehicles.records import load_vehicle
 from wind.records import InputError
 
-DEFAULT = data_dir() / "vehicles" / "ice3_intermediate.yaml"
+DEFAULT = data_file("vehicles", "ice3_intermediate.yaml")
 
 
 def _variant(tmp_path, edit, name="variant.yaml"):

@@ -19,7 +19,7 @@ from assessment.criterion.unloading import gear_unloading
 from tests.vehicles.five_mass_fixtures import (default_scenario, default_vehicle, five_mass_case, scaled_stiffness,
                                               with_mechanics, without_bump_stops)
 from vehicles.contract import CaseSettings, SimulationError
-from vehicles.quasi_static import (CAR_ROLL, CAR_Y, N_DOF, NoTransientPathError, QuasiStaticCase,
+from vehicles.quasi_static.case import (CAR_ROLL, CAR_Y, N_DOF, NoTransientPathError, QuasiStaticCase,
                                    quasi_static_model)
 from wind.loads import steady_loads
 from wind.records import FieldError

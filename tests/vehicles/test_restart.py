@@ -13,7 +13,8 @@ from assessment.criterion.unloading import gear_unloading
 from assessment.settings.wind_models import PointContext, wind_model
 from assessment.settings.resources import data_file
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle, five_mass_case
-from vehicles.cases import ExudynCase, FiveMassCase
+from vehicles.exudyn_case import ExudynCase
+from vehicles.five_mass.case import FiveMassCase
 from vehicles.contract import CaseSettings
 from vehicles.records import load_vehicle
 from wind.loads import steady_loads

@@ -91,7 +91,7 @@ def test_jacobian_refresh_halves_the_newton_iterations_at_the_same_result(monkey
     near the critical wind with the lateral bump stops closing: the same tolerances give the same peak
     within the Newton criterion above (2e-5 in dQ/Q0; measured 1e-7), while the iterations per step fall
     from about 2 to below 1.2 (measured 2.04 -> 1.07)."""
-    from vehicles.cases import FiveMassCase
+    from vehicles.five_mass.case import FiveMassCase
     vehicle, scenario = default_vehicle(), default_scenario()
     solver = dataclasses.replace(scenario.solver, method="transient")
     sc = dataclasses.replace(scenario, wind_model="stochastic", solver=solver)
@@ -114,7 +114,7 @@ def test_jacobian_refresh_rule():
     steps after the last one."""
     from types import SimpleNamespace
 
-    from vehicles.cases import _refreshing_jacobian
+    from vehicles.exudyn_case import _refreshing_jacobian
     solver = SimpleNamespace(it=SimpleNamespace(newtonSteps=1), conv=SimpleNamespace(jacobianUpdateRequested=False))
     mbs = SimpleNamespace(sys={"dynamicSolver": solver})
     calls = []

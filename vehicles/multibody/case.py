@@ -1,4 +1,4 @@
-"""The multibody car's case: the model contract (``vehicles.contract``) on ``vehicles.multibody.car``.
+"""The multibody car's case: the model contract (``vehicles.contract``) on ``vehicles.multibody.build``.
 
 Start procedure (docs/multibody.md): the equilibrium on the track under gravity and a_q is found with
 ``SolveStatic`` (the rolling wheelset's creep forces at zero velocity are those of steady running on
@@ -18,9 +18,10 @@ import numpy as np
 
 import exudyn as exu
 
-from vehicles.cases import ExudynCase
+from vehicles.exudyn_case import ExudynCase
 from vehicles.contract import CaseResult, CaseSettings, RunState, SimulationError, windward_lee
-from vehicles.multibody import car, views
+from vehicles.multibody import build as car
+from vehicles.multibody import views
 from vehicles.multibody.sampling import OVERTURN_WINDOW_S, Sampler, linear_loads
 from vehicles.wheel_rail import geometry, profiles, tables
 from vehicles.wheel_rail.element import vehicle_contact_loads, vehicle_contact_states

@@ -249,7 +249,7 @@ def add_graphics(mbs, handles, mech, mb, pair, geometry: ViewGeometry | None = N
     ----------
     mbs : exudyn.MainSystem
         The system, before ``Assemble``.
-    handles : vehicles.multibody.car.MultibodyHandles
+    handles : vehicles.multibody.build.MultibodyHandles
     mech : vehicles.records.VehicleMechanics
     mb : vehicles.multibody.records.MultibodyData
     pair : vehicles.wheel_rail.geometry.WheelRailPair

@@ -3,6 +3,8 @@ import dataclasses
 
 import pytest
 
+from vehicles.registry import ESTIMATE_MODEL
+
 from assessment.search.evaluation import evaluate_point
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
 
@@ -117,7 +119,7 @@ def test_the_power_law_secant_of_the_quasi_static_guess_finds_the_bracketed_root
         v = kmh_to_ms(speed_kmh)
         with evaluation.open_point_case(vehicle, stochastic, v, 0.0) as case:
             ctx = evaluation.PointModel(case, vehicle, stochastic, v, realisation).ctx
-        with evaluation.open_point_case(vehicle, stochastic, v, 0.0, model=evaluation.ESTIMATE_MODEL) as other:
+        with evaluation.open_point_case(vehicle, stochastic, v, 0.0, model=ESTIMATE_MODEL) as other:
             ctx = dataclasses.replace(ctx, gear_positions_m=other.running_gear_positions_m)
             guess = evaluation.QuasiStaticGuess(other, ctx, vehicle.mechanics.contact_distance)
             unloading = guess.unloading

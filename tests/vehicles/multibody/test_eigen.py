@@ -28,7 +28,7 @@ import pytest
 import scipy.linalg as sl
 
 from tests.vehicles.multibody import helpers as H
-from vehicles.multibody import car
+from vehicles.multibody import build as car
 
 
 def _series(*k):

@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from tests.vehicles.multibody import helpers as H
-from vehicles.multibody import car
+from vehicles.multibody import build as car
 from vehicles.multibody.case import wheel_vertical_forces
 from vehicles.wheel_rail.fast import OUTPUTS
 from wind.loads import steady_loads

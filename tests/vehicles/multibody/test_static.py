@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from tests.vehicles.multibody import helpers as H
-from vehicles.multibody import car
+from vehicles.multibody import build as car
 from vehicles.wheel_rail.fast import OUTPUTS
 
 FY, FZ, YR, YL = OUTPUTS.index("fy"), OUTPUTS.index("fz"), OUTPUTS.index("y_right"), OUTPUTS.index("y_left")

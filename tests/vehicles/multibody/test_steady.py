@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from tests.vehicles.multibody import helpers as H
-from vehicles.cases import FiveMassCase
+from vehicles.five_mass.case import FiveMassCase
 from vehicles.contract import CaseSettings, SolverSettings
-from vehicles.multibody import car
+from vehicles.multibody import build as car
 from wind.loads import steady_loads
 
 END_S = 35.0    # ramp t0 = 2 s: the loads reach their value within 3e-8; the car settles within ~30 s (rigid, 28 m/s)

@@ -15,7 +15,7 @@ from assessment.settings.resources import default_scenario_file
 from assessment.settings.scenario import Scenario
 from assessment.criterion.unloading import gear_unloading
 from tests.vehicles.multibody import helpers as H
-from vehicles.multibody import car
+from vehicles.multibody import build as car
 from vehicles.multibody.sampling import LIFT_FRACTION, LIFT_HOLD_S
 from vehicles.wheel_rail import fast
 from wind.records import load_record

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from tests.vehicles.multibody import helpers as H
-from vehicles.cases import FiveMassCase
+from vehicles.five_mass.case import FiveMassCase
 from vehicles.contract import CaseSettings, SolverSettings
 from wind.loads import steady_loads
 

@@ -47,7 +47,7 @@ from exudyn.rigidBodyUtilities import RigidBodyInertia
 from scipy.optimize import brentq
 
 from vehicles.characteristics import bump_stop_force, float_select
-from vehicles.five_mass import symbolic_select
+from vehicles.five_mass.build import symbolic_select
 from vehicles.loading import resultant_loads
 from vehicles.wheel_rail.element import add_vehicle_contact
 from vehicles.wheel_rail.fast import ElementParameters, make_evaluator
