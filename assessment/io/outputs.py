@@ -29,6 +29,7 @@ import tempfile
 from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from types import SimpleNamespace
 from typing import TYPE_CHECKING
 
 import numpy
@@ -340,38 +341,31 @@ def verdict_lines(result: CWCResult) -> list[str]:
     """What the run found, one line per reference curve: PASS (every point has a result and lies on or above the
     curve), FAIL (a point below it), NOT ESTABLISHED (none below, some without a result), NOT COMPARABLE (the curve
     holds another wind speed, with the reason) or NOT COMPARED (no point in its speed range), with the minimum
-    margin and where; a warning for an illustrative curve; and the a_q values no curve applies to (the report's
-    verdict, ``assessment.report.verdict``, reads the same cwc.csv columns)."""
-    from assessment.criterion.reference import VERDICT_FAIL, VERDICT_NOT_COMPARABLE, VERDICT_PASS, reference_for
+    margin and where; a warning for an illustrative curve; and the a_q values no curve applies to. The state of
+    each curve is :func:`assessment.criterion.verdict.run_verdict`'s (the report's verdict reads the same)."""
+    from assessment.criterion.reference import reference_for
+    from assessment.criterion.verdict import run_verdict
+    words = {"fail": "FAIL", "open": "NOT ESTABLISHED", "pass": "PASS"}   # a curve's state with compared points
     rows = result.rows()
     lines = []
-    for curve in result.references:
-        own = [r for r in rows if reference_for([curve], r["a_q_ms2"], r["wind_angle_deg"]) is curve]
-        compared = [r for r in own if r["verdict"] in (VERDICT_PASS, VERDICT_FAIL)]
-        unlike = [r for r in own if r["verdict"] == VERDICT_NOT_COMPARABLE]
-        without = [r for r in own if r["status"] != "ok"]
+    for c in run_verdict([SimpleNamespace(row=row, **row) for row in rows], result.references).curves:
+        curve = c.curve
         head = f"verdict against {curve.name!r} (a_q {curve.a_q_ms2:g} m/s^2, {curve.wind_angle_deg:g} deg): "
-        if any(r["verdict"] == VERDICT_FAIL for r in compared):
-            state = "FAIL"
-        elif compared and without:
-            state = "NOT ESTABLISHED"
-        elif compared:
-            state = "PASS"
-        elif unlike:
-            lines.append(head + f"NOT COMPARABLE: {unlike[0]['verdict_reason']}")
+        if c.state == "not_comparable":
+            lines.append(head + f"NOT COMPARABLE: {c.not_comparable_reason}")
             continue
-        else:
+        if c.state == "none":
             lines.append(head + "NOT COMPARED (no point with a result in its speed range)")
             continue
-        worst = min(compared, key=lambda r: r["margin_ms"])
-        text = (f"{state}: {len(compared)} point{'s' if len(compared) != 1 else ''} compared, minimum margin "
-                f"{worst['margin_ms']:.2f} m/s at {worst['train_speed_kmh']:g} km/h")
-        if without:
-            text += f"; {len(without)} without a result"
-        straddling = [r for r in compared if r["straddles_reference"]]
+        worst, n = c.worst, len(c.compared)
+        text = (f"{words[c.state]}: {n} point{'s' if n != 1 else ''} compared, minimum margin "
+                f"{worst.margin_ms:.2f} m/s at {worst.train_speed_kmh:g} km/h")
+        if c.without_result:
+            text += f"; {len(c.without_result)} without a result"
+        straddling = [p for p in c.compared if p.row["straddles_reference"]]
         if straddling:
             text += ("; the uncertainty interval straddles the curve at "
-                     + ", ".join(f"{r['train_speed_kmh']:g}" for r in straddling) + " km/h")
+                     + ", ".join(f"{p.train_speed_kmh:g}" for p in straddling) + " km/h")
         if curve.illustrative:
             text += " - WARNING: an illustrative curve, not an official reference: no normative meaning"
         lines.append(head + text)

@@ -9,18 +9,17 @@ apart from the values, since the same values can come from files of different na
 """
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from assessment.criterion.verdict import run_verdict
 from assessment.report.annotations import join, leaves, same_value
 from assessment.report.page import (
     badge, definition_list, document, esc, figure, figure_png, format_number, format_value, section, table,
     warning_list, write_page,
 )
 from assessment.report.run_folder import read_run
-from assessment.report.verdict import run_verdict
 from assessment.settings.version import TOOL_VERSION
 
 
@@ -165,7 +164,7 @@ def build_comparison(folders, labels=None) -> str:
                   "without result", "minimum margin", "verdict"], rows, cls="num",
                  widths=(10, 13, 14, 8, 8, 8, 11, 6, 7, 10, 7))
 
-    curves = [CurveSet(lab, tuple(f.points), f.wind_speed_definition, f.references(), _ci_level(f),
+    curves = [CurveSet(lab, tuple(f.points), f.wind_speed_definition, f.references(), f.ci_level,
                        run_id=f.run.get("run_id", "")) for lab, f in zip(labels, folders, strict=True)]
     fig = figure(figure_png(plot_cwc_comparison(curves)), "The runs' characteristic wind curves with their reference "
                  "curves (confidence bands of the mean for stochastic runs).", "characteristic wind curves compared",
@@ -263,12 +262,3 @@ def write_comparison(results_dirs, out=None, labels=None) -> Path:
     target = Path(out) if out is not None else Path("comparison.html")
     write_page(target, build_comparison(folders, labels))
     return target
-
-
-def _ci_level(folder) -> float:
-    """The confidence level of a run's intervals: cwc.csv's ci_level (NaN for runs without one)."""
-    for p in folder.points:
-        level = p.number("ci_level")
-        if math.isfinite(level):
-            return level
-    return math.nan

@@ -158,6 +158,15 @@ class RunFolder:
         return self.run.get("wind_speed_definition") or (self.points[0].row.get("wind_speed_definition", "")
                                                          if self.points else "")
 
+    @property
+    def ci_level(self) -> float:
+        """The confidence level of the run's intervals: cwc.csv's ``ci_level`` (NaN for runs without one)."""
+        for p in self.points:
+            level = p.number("ci_level")
+            if math.isfinite(level):
+                return level
+        return math.nan
+
     def references(self) -> tuple:
         """The reference curves of the run as records (from inputs.yaml)."""
         out = []

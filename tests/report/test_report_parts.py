@@ -1,13 +1,9 @@
-"""The report's parts without a run: the number rule, the comment and label reader, field docs, the verdict."""
-import math
-
+"""The report's parts without a run: the number rule, the comment and label reader, field docs (the verdict:
+tests/assessment/criterion/test_verdict.py)."""
 import pytest
 
-from assessment.criterion.reference import ReferenceCurve
 from assessment.report.annotations import default_of, field_info, flag_legend, line_comment, yaml_notes
 from assessment.report.page import Page, format_value
-from assessment.report.run_folder import ResultPoint
-from assessment.report.verdict import run_verdict
 from assessment.settings.scenario import Scenario
 from tests.report.page_check import shown
 from vehicles.records import Vehicle
@@ -74,37 +70,3 @@ def test_units_and_meanings_from_spec_metadata_and_from_docstrings():
     assert field_info(Scenario, ["no_such_key"]) == ("", "")
     assert default_of(Scenario, ["gust", "peak_factor"]) == (True, 3.0)
     assert default_of(Scenario, ["name"]) == (False, None)
-
-
-def _row(v, aq, u, ref, status="ok", ci=None):
-    margin = "" if u is None or ref is None else format(u - ref, "g")
-    verdict = "" if not margin else ("pass" if u >= ref else "fail")
-    lo, hi = ci or ("", "")
-    return ResultPoint({"train_speed_kmh": str(v), "a_q_ms2": str(aq), "wind_angle_deg": "90",
-                        "critical_wind_speed_ms": "" if u is None else str(u), "status": status,
-                        "reference_wind_speed_ms": "" if ref is None else str(ref), "margin_ms": margin,
-                        "verdict": verdict, "ci_low_ms": str(lo), "ci_high_ms": str(hi), "reason": ""})
-
-
-CURVE = ReferenceCurve(name="c", source="s", illustrative=False, a_q_ms2=0.0, wind_angle_deg=90.0,
-                       train_speed_kmh=(100.0, 300.0), wind_speed_ms=(35.0, 25.0))
-
-
-def test_verdict_states_and_where_the_minimum_margin_is():
-    passing = [_row(120, 0, 40.0, 34.0), _row(250, 0, 28.0, 27.5), _row(200, 1, 30.0, None)]
-    vd = run_verdict(passing, [CURVE])
-    assert vd.state == "pass" and len(vd.compared) == 2 and len(vd.not_compared) == 1
-    curve, worst = vd.worst
-    assert worst.train_speed_kmh == 250 and math.isclose(worst.margin_ms, 0.5)
-    assert run_verdict(passing + [_row(280, 0, 25.0, 25.8)], [CURVE]).state == "fail"
-    assert run_verdict(passing + [_row(150, 0, None, 32.5, status="not_reached")], [CURVE]).state == "open"
-    assert run_verdict(passing, []).state == "none"
-    assert run_verdict(passing, [CURVE], complete=False).state == "incomplete"
-    outside = run_verdict([_row(350, 0, 20.0, None)], [CURVE])
-    assert outside.state == "none" and len(outside.curves[0].outside) == 1
-
-
-def test_the_lower_confidence_bound_margin_of_stochastic_points():
-    vd = run_verdict([_row(200, 0, 31.0, 30.0, ci=(29.5, 32.5)), _row(250, 0, 28.0, 27.5, ci=(27.9, 28.1))], [CURVE])
-    point, margin = vd.curves[0].worst_lower_bound
-    assert point.train_speed_kmh == 200 and math.isclose(margin, -0.5)
