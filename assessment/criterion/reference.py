@@ -74,8 +74,9 @@ def comparability(curve: ReferenceCurve, definition: str) -> str:
         return (f"the reference curve {curve.name!r} does not say which wind speed it holds (add "
                 f"wind_speed_definition: one of {', '.join(WIND_SPEED_DEFINITIONS)})")
     if curve.wind_speed_definition != definition:
-        return (f"the reference curve {curve.name!r} holds {WIND_SPEED_DEFINITIONS[curve.wind_speed_definition]}s, "
-                f"the CWC {WIND_SPEED_DEFINITIONS.get(definition, definition)}s")
+        stated = WIND_SPEED_DEFINITIONS[curve.wind_speed_definition]
+        return (f"the reference curve {curve.name!r} is stated in {stated}, "
+                f"the CWC in {WIND_SPEED_DEFINITIONS.get(definition, definition)}")
     return ""
 
 

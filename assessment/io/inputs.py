@@ -255,9 +255,10 @@ def check_references(references: Sequence[ReferenceCurve], files: Sequence[str |
                         "wind_speed_definition (one of %s): until then every verdict against it is 'not comparable'",
                         file, ", ".join(WIND_SPEED_DEFINITIONS))
         elif key is not None and curve.wind_speed_definition != key:
-            log.warning("%s: the reference curve holds %ss (wind_speed_definition: %s), this run computes %ss (%s): "
-                        "its verdicts are 'not comparable'", file, WIND_SPEED_DEFINITIONS[curve.wind_speed_definition],
-                        curve.wind_speed_definition, WIND_SPEED_DEFINITIONS[key], key)
+            log.warning("%s: the reference curve is stated in %s (wind_speed_definition: %s), this run computes %s "
+                        "(%s): its verdicts are 'not comparable'", file,
+                        WIND_SPEED_DEFINITIONS[curve.wind_speed_definition], curve.wind_speed_definition,
+                        WIND_SPEED_DEFINITIONS[key], key)
     for j, curve in enumerate(references):
         for i in range(j):
             other = references[i]

@@ -12,11 +12,11 @@ from types import SimpleNamespace
 
 from assessment.report.page import badge, esc, figure_png, format_number, format_value, section, table, warning_list
 
-CURVE_BADGES = {"fail": ("fail", "fail"), "open": ("pass", "pass"), "pass": ("pass", "pass"),
+CURVE_BADGES = {"fail": ("fail", "fail"), "open": ("not established", "warn"), "pass": ("pass", "pass"),
                 "not_comparable": ("not comparable", "warn"), "none": ("–", "info")}
-"""The verdict table's badge (text, kind) of a curve's state (``assessment.criterion.verdict.CurveVerdict.state``):
-a curve whose compared points all lie on or above it shows "pass" also when some of its points have no result
-(``open``; those are counted in the table's "without result" column and the headline says NOT ESTABLISHED)."""
+"""The verdict table's badge (text, kind) of a curve's state (``assessment.criterion.verdict.CurveVerdict.state``),
+in the words of the end-of-run lines: a curve none of whose compared points lies below it but some of whose points
+have no result is "not established"."""
 
 
 class ResultSections:

@@ -40,7 +40,7 @@ def test_compare_point_judges_like_with_like_only(definition, point, verdict):
     if verdict == VERDICT_NOT_COMPARABLE:
         assert math.isnan(margin) and why
         assert ("does not say which wind speed" in why and "wind_speed_definition" in why) if not definition \
-            else ("holds" in why)
+            else ("is stated in" in why)
     else:
         assert margin == pytest.approx(1.0) and why == ""
     assert compare_point(_curve(definition), 250.0, 24.0, definition or "steady")[2] == (
@@ -50,12 +50,12 @@ def test_compare_point_judges_like_with_like_only(definition, point, verdict):
 def test_a_stochastic_cwc_against_a_steady_curve_is_not_comparable(unlike_run, report_of):
     rows = _rows(unlike_run)
     assert rows and all(r["verdict"] == VERDICT_NOT_COMPARABLE for r in rows if r["status"] == "ok")
-    assert all("holds steady wind speeds, the CWC mean wind speed (mean over realisations)s" in r["verdict_reason"]
-               for r in rows)
+    reason = "is stated in steady wind speed, the CWC in mean wind speed (mean over realisations)"
+    assert all(reason in r["verdict_reason"] for r in rows)
     assert all(r["margin_ms"] == "" and r["reference_wind_speed_ms"] for r in rows)   # drawn, not judged
     page = parse(report_of(unlike_run))
     assert page.texts["verdict-summary"].startswith("NOT COMPARABLE")
-    assert "holds steady wind speeds" in page.texts["verdict-summary"]
+    assert "is stated in steady wind speed" in page.texts["verdict-summary"]
 
 
 def test_the_same_point_against_a_curve_of_its_definition_is_judged(stochastic_run):
