@@ -96,7 +96,7 @@ def _dispatch(argv, state):
     os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
     os.environ.setdefault("MPLBACKEND", "Agg")
     from assessment.runs.cwc import PointsEnvironmentError, PointsInternalError, select_exudyn_module
-    from assessment.runs.store import SweepInputError
+    from assessment.runs.errors import SweepInputError
     from assessment.runs.sweep import SweepInterrupted
     from wind.records import InputError
     if command is MAIN:

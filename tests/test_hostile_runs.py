@@ -223,7 +223,7 @@ def base_run(tmp_path_factory):
 
 def _forged(record_path, change):
     """A record edited and given a matching checksum (the checksum finds damage, not intent)."""
-    from assessment.runs.store import canonical_json, sha256_hex
+    from assessment.runs.canonical import canonical_json, sha256_hex
     data = json.loads(record_path.read_text())
     body = {k: v for k, v in data.items() if k != "record_sha256"}
     change(body)

@@ -14,6 +14,8 @@ import run_cwc
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = ["--speeds-kmh", "200,300,400", "--aq", "0,1", "--no-plot", "--quiet"]
 TRANSIENT = ["--method", "transient", "--speeds-kmh", "200,250,300,350,400", "--aq", "0", "--no-plot", "--quiet"]
+BUSY = ["--model", "multibody", "--wind", "steady", "--speeds-kmh", "120:200:20", "--aq", "0", "--no-plot", "--quiet"]
+"""Five multibody points: a run that lasts long enough (seconds a point) for a second run to meet its lock."""
 
 
 def test_jobs_1_and_2_give_identical_csv(tmp_path):
@@ -89,17 +91,17 @@ def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):
     assert (cut / "cwc.csv").read_bytes() == (full / "cwc.csv").read_bytes()
 
 
-@pytest.mark.slow   # 10 s; the lock itself is tested in tests/assessment/runs/test_store.py
+@pytest.mark.slow   # 20 s; the lock itself is tested in tests/assessment/runs/test_store.py
 def test_a_second_run_into_a_busy_folder_is_refused_and_the_first_completes(tmp_path, capsys):
     out = tmp_path / "o"
-    first = _cli(TRANSIENT + ["--jobs", "1", "--out", str(out)])
+    first = _cli(BUSY + ["--jobs", "1", "--out", str(out)])
     deadline = time.monotonic() + 120
     while not list((out / "points").glob("*.json")) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert first.poll() is None, "the first run must still be running"
     # --force would delete the first run's records: the lock refuses before anything is touched
     for extra in (["--force"], ["--resume"]):
-        assert run_cwc.main(TRANSIENT + extra + ["--jobs", "1", "--out", str(out)]) == 2
+        assert run_cwc.main(BUSY + extra + ["--jobs", "1", "--out", str(out)]) == 2
         err = capsys.readouterr().err
         assert "in use by another run" in err and f"pid {first.pid}" in err
     assert first.wait(timeout=300) == 0, first.stderr.read().decode()

@@ -21,7 +21,7 @@ DESCRIPTION = "Characteristic wind curve (CWC) of a railway vehicle under crossw
 
 def parser():
     """The main command's options."""
-    from assessment.runs.sweep import DEFAULT_START_METHOD, START_METHODS
+    from assessment.runs.local_executor import DEFAULT_START_METHOD, START_METHODS
     from assessment.settings.wind_models import WIND_MODELS
     from assessment.commands import SUBCOMMANDS
     p = Parser(prog=prog(), description=DESCRIPTION,
@@ -72,7 +72,7 @@ def parser():
 
 def executor_of(args):
     """The executor the options ask for: None (local processes) or a DaskExecutor."""
-    from assessment.runs.store import SweepInputError
+    from assessment.runs.errors import SweepInputError
     if args.executor == "local":
         if args.scheduler is not None or args.dask_workers is not None:
             raise SweepInputError("--scheduler and --dask-workers need --executor dask")

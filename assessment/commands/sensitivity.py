@@ -13,7 +13,7 @@ NAME = 'sensitivity'
 def parser():
     """Options of ``run_cwc.py sensitivity``."""
     from assessment.studies.sensitivity import DEFAULT_RELATIVE_STEP
-    from assessment.runs.sweep import DEFAULT_START_METHOD, START_METHODS
+    from assessment.runs.local_executor import DEFAULT_START_METHOD, START_METHODS
     p = Parser(prog=prog() + " sensitivity",
                 description="Central differences du_cr/dp and elasticities (p/u_cr) du_cr/dp of the critical wind "
                             "speed for vehicle, coefficient or scenario parameters; all perturbed points in one "

@@ -37,7 +37,9 @@ import scipy
 import yaml
 
 from assessment.runs.checkpoints import reach
-from assessment.runs.store import LOCK_NAME, POINTS_DIR, new_temp_file
+from assessment.runs.runlock import LOCK_NAME
+from assessment.runs.store import POINTS_DIR
+from assessment.runs.tempfiles import new_temp_file
 from assessment.settings.version import TOOL_VERSION
 from assessment.settings.wind_models import wind_model
 from wind.records import InputError, dump_record

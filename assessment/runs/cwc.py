@@ -8,7 +8,9 @@ import sys
 from dataclasses import dataclass
 
 from assessment.criterion.reference import compare_point, reference_for
-from assessment.runs.sweep import DEFAULT_START_METHOD, ENVIRONMENT_KIND, EXCEPTION_KIND, available_cpus, run_sweep
+from assessment.runs.executor import ENVIRONMENT_KIND, EXCEPTION_KIND
+from assessment.runs.local_executor import DEFAULT_START_METHOD, available_cpus
+from assessment.runs.sweep import run_sweep
 from assessment.settings.wind_models import wind_model
 
 CSV_COLUMNS = ("train_speed_kmh", "a_q_ms2", "wind_angle_deg", "critical_wind_speed_ms", "max_unloading",
@@ -224,14 +226,14 @@ def characteristic_wind_curve(inputs, *, store=None, resume: bool = False, jobs:
     jobs : int, optional
         Worker processes; default :func:`default_jobs`. One job without a timeout runs in this process.
     start_method : str
-        How workers start (``assessment.runs.sweep.DEFAULT_START_METHOD``).
+        How workers start (``assessment.runs.local_executor.DEFAULT_START_METHOD``).
     point_timeout_s : float, optional
         Fail a point still running after this time [s].
     progress : assessment.runs.progress.Progress, optional
         Progress lines on stderr.
     time_history_dir : str or Path, optional
         Write each point's time histories at its critical wind speed there (transient paths).
-    executor : assessment.runs.sweep.SweepExecutor, optional
+    executor : assessment.runs.executor.SweepExecutor, optional
         Where the points are computed, e.g. ``assessment.runs.dask_executor.DaskExecutor``; replaces
         ``jobs`` and ``start_method``. Default: local worker processes.
 

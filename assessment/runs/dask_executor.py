@@ -6,7 +6,7 @@ this module imports without it and :func:`require_distributed` can say what to i
 
 What a run means does not change (docs/production-runs.md, "Dask"):
 
-* **Same computation.** Every point runs through :func:`assessment.runs.sweep.evaluate_outcome` on a
+* **Same computation.** Every point runs through :func:`assessment.runs.executor.evaluate_outcome` on a
   worker; its outcome comes back to the submitting process, which writes the record as the future
   completes. Store, resume, point order and the files written from the records are those of a local
   run, so a run started on a cluster can be resumed locally and the other way round.
@@ -47,9 +47,10 @@ import uuid
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
-from assessment.runs.store import SweepInputError
-from assessment.runs.sweep import (EXCEPTION_KIND, WORKER_DIED_KIND, Outcome, SweepExecutor, SweepRun,
-                              available_cpus, evaluate_outcome, failed_outcome, timeout_outcome)
+from assessment.runs.errors import SweepInputError
+from assessment.runs.executor import (EXCEPTION_KIND, WORKER_DIED_KIND, Outcome, SweepExecutor, SweepRun,
+                                      evaluate_outcome, failed_outcome, timeout_outcome)
+from assessment.runs.local_executor import available_cpus
 
 log = logging.getLogger(__name__)
 

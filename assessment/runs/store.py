@@ -4,7 +4,7 @@ Layout of an output folder ``<out>``::
 
     <out>/points/<point_id>.json     one record per finished point (ok or failed)
     <out>/points/.<point_id>.*.tmp   transient temp files of a write in progress (ignored, cleaned)
-    <out>/.run.lock                  present while a run writes into <out> (see RunLock)
+    <out>/.run.lock                  present while a run writes into <out> (assessment.runs.runlock)
 
 A record is written to a temp file in the same folder, flushed, fsync'ed and renamed over the final
 name with :func:`os.replace` (atomic on POSIX file systems); a crash at any moment leaves either the
@@ -12,36 +12,38 @@ old state or the complete new record, never a partial one.
 
 Each record carries
 
-* ``inputs_sha256``: sha256 of the canonical JSON (:func:`canonical_json`) of the point's inputs, so
-  a record computed from other inputs is *stale* and recomputed;
+* ``inputs_sha256``: sha256 of the canonical JSON (:func:`assessment.runs.canonical.canonical_json`) of the
+  point's inputs, so a record computed from other inputs is *stale* and recomputed;
 * ``record_sha256``: sha256 of the canonical JSON of the record without this key, so a truncated or
   edited record is *damaged*, reported and recomputed, never trusted.
 
-Only pure Python (json, hashlib, os): no numpy, no Exudyn.
+This module holds the record (:class:`PointRecord`), what reading one found (:class:`LoadOutcome`), the
+store (:class:`ResultStore`) and :func:`prepare`, which guards an output folder and opens its store. What
+they stand on has a module each: the canonical JSON and its hashes (``canonical``), the folder's lock
+(``runlock``), the temp files (``tempfiles``). Only pure Python (json, os): no numpy, no Exudyn.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
-import math
 import os
 import re
 import shutil
-import socket
 import stat
-import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
+
+from assessment.runs.canonical import CanonicalJSONError, canonical_json, sha256_hex
+from assessment.runs.errors import SweepInputError
+from assessment.runs.runlock import LOCK_NAME, RunLock
+from assessment.runs.tempfiles import TMP_SUFFIX, new_temp_file, remove_quietly
 
 log = logging.getLogger(__name__)
 
 RECORD_FORMAT = "crosswind-cwc/point-record"
 RECORD_FORMAT_VERSION = 1
 POINTS_DIR = "points"
-_TMP_SUFFIX = ".tmp"
 _POINT_ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,199}$")
 STATUS_OK = "ok"
 STATUS_FAILED = "failed"
@@ -49,120 +51,8 @@ MAX_RECORD_BYTES = 16 * 1024 * 1024
 """A record file larger than this is damaged (records are a few kB; a traceback is cut to 2000 characters)."""
 
 
-class SweepInputError(ValueError):
-    """Bad input to the sweep engine or the store (the CLI maps it to exit code 2)."""
-
-
 class OutputFolderNotEmpty(SweepInputError):
     """The output folder holds files and neither ``resume`` nor ``force`` was given (exit code 2)."""
-
-
-class OutputFolderBusy(SweepInputError):
-    """Another live run holds the lock of the output folder (exit code 2)."""
-
-
-class CanonicalJSONError(SweepInputError):
-    """A value cannot be put into canonical JSON; the message names its key path."""
-
-
-class NonFiniteValueError(CanonicalJSONError):
-    """A NaN or infinite number where canonical JSON needs a finite one; the message names its key path."""
-
-
-# --------------------------------------------------------------------------------------------------
-# canonical JSON and hashes
-
-
-def _plain_scalar(value: Any, path: str) -> Any:
-    """Return a JSON scalar for ``value`` (numpy scalars via ``.item()``), or raise with its path."""
-    if value is None or isinstance(value, (bool, str)):
-        return value
-    if isinstance(value, int):
-        return int(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise NonFiniteValueError(f"{path} is {value!r}; expected a finite number")
-        return float(value)
-    item = getattr(value, "item", None)  # numpy scalar or 0-d array, without importing numpy
-    if callable(item) and getattr(value, "shape", None) == ():
-        return _plain_scalar(item(), path)
-    raise CanonicalJSONError(  # type only: a default repr holds a memory address (not reproducible)
-        f"{path}: a value of type {type(value).__name__} is not JSON data "
-        "(expected dict with str keys, list, str, int, float, bool or None)")
-
-
-def to_plain(obj: Any, path: str = "$") -> Any:
-    """Convert ``obj`` to plain JSON data: dicts with str keys, lists, finite numbers, str, bool, None.
-
-    Tuples become lists; numpy scalars and arrays become Python numbers and (nested) lists.
-
-    Parameters
-    ----------
-    obj : Any
-        Data to convert. [-]
-    path : str
-        Key path of ``obj`` used in error messages (JSONPath-like, ``$.a[2].b``). [-]
-
-    Returns
-    -------
-    Any
-        The converted data.
-
-    Raises
-    ------
-    CanonicalJSONError
-        For a non-str key, a NaN or infinite number, or a type JSON cannot hold; the message names
-        the key path and the value found.
-    """
-    if isinstance(obj, Mapping):
-        out = {}
-        for key, value in obj.items():
-            if not isinstance(key, str):
-                raise CanonicalJSONError(f"{path}: key {key!r} is a {type(key).__name__}; expected str")
-            out[key] = to_plain(value, f"{path}.{key}")
-        return out
-    if isinstance(obj, (list, tuple)):
-        return [to_plain(v, f"{path}[{i}]") for i, v in enumerate(obj)]
-    tolist = getattr(obj, "tolist", None)  # numpy array
-    if callable(tolist) and getattr(obj, "shape", ()) != ():
-        return to_plain(tolist(), path)
-    return _plain_scalar(obj, path)
-
-
-def canonical_json(obj: Any) -> str:
-    """Canonical JSON text of ``obj``: the input of every hash in the store.
-
-    Parameters
-    ----------
-    obj : Any
-        Plain data (see :func:`to_plain`; converted first). [-]
-
-    Returns
-    -------
-    str
-        The canonical text.
-
-    Notes
-    -----
-    Canonicalisation (version 1): the data is first converted by :func:`to_plain`; then
-    ``json.dumps(sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)``:
-    keys sorted by code point, no whitespace, strings as UTF-8, floats by ``repr`` (the shortest text
-    that reads back to the same IEEE double, so a float round-trips bit for bit), ints as ints.
-    Consequently ``1`` and ``1.0`` hash differently, as do ``0.0`` and ``-0.0``; the records layer
-    should give each input a fixed type. NaN and inf are rejected.
-    """
-    return json.dumps(to_plain(obj), sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                      allow_nan=False)
-
-
-def sha256_hex(text: str) -> str:
-    """Hex sha256 of the UTF-8 encoding of ``text``."""
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def inputs_hash(point: Mapping[str, Any]) -> str:
-    """sha256 (hex) of the canonical JSON of a point's inputs (the whole point dict, incl. point_id)."""
-    return sha256_hex(canonical_json(point))
 
 
 def check_point_id(point_id: Any) -> str:
@@ -191,7 +81,7 @@ class PointRecord:
     point_id : str
         Stable id of the point. [-]
     inputs_sha256 : str
-        :func:`inputs_hash` of the point. [-]
+        :func:`assessment.runs.canonical.inputs_hash` of the point. [-]
     status : str
         ``"ok"`` or ``"failed"``. [-]
     result : dict or None
@@ -348,12 +238,12 @@ class ResultStore:
                 os.fsync(fh.fileno())
             os.replace(tmp, final)
         except OSError as err:      # e.g. a full disk: the caller names the file
-            _remove_quietly(Path(tmp))
+            remove_quietly(Path(tmp))
             if err.errno is None:
                 raise
             raise type(err)(err.errno, err.strerror, str(final)) from err    # the record, not its temp file
         except BaseException:
-            _remove_quietly(Path(tmp))
+            remove_quietly(Path(tmp))
             raise
         # No fsync of the folder: if a power loss undoes the rename, the record is just missing
         # and recomputed on resume; the file's own fsync before the rename is what guarantees
@@ -402,13 +292,13 @@ class ResultStore:
         """Left-over temp files of interrupted writes."""
         if not self.points_dir.is_dir():
             return []
-        return sorted(self.points_dir.glob(f".*{_TMP_SUFFIX}"))
+        return sorted(self.points_dir.glob(f".*{TMP_SUFFIX}"))
 
     def remove_temp_files(self) -> int:
         """Delete left-over temp files (files only: a folder of such a name is left); return how many."""
         found = [p for p in self.temp_files() if not p.is_dir() or p.is_symlink()]
         for path in found:
-            _remove_quietly(path)
+            remove_quietly(path)
         if found:
             log.info("removed %d left-over temp file(s) of interrupted writes in %s",
                      len(found), self.points_dir)
@@ -419,133 +309,6 @@ class ResultStore:
         if self.points_dir.exists():
             shutil.rmtree(self.points_dir)
             log.info("cleared the result store %s", self.points_dir)
-
-
-LOCK_NAME = ".run.lock"
-
-
-def _process_start(pid: int) -> str | None:
-    """Start time of a process in clock ticks since boot (Linux /proc), None where unknown."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None
-    fields = stat[stat.rfind(")") + 2:].split()     # after "pid (comm) "
-    return fields[19] if len(fields) > 19 else None  # field 22 of stat: starttime
-
-
-def _alive(pid: int, start: str | None) -> bool:
-    """Is process pid running and (where the start time is known) the same process as recorded?"""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # exists, owned by someone else
-        pass
-    now = _process_start(pid)
-    return start is None or now is None or now == start
-
-
-def _same_process(a: dict, b: dict) -> bool:
-    """Do two lock owners name the same process (host, pid and start time)?"""
-    return all(a.get(k) == b.get(k) for k in ("host", "pid", "process_start"))
-
-
-class RunLock:
-    """Exclusive lock of an output folder: the file ``<folder>/.run.lock``, created atomically.
-
-    It holds the owner's host, pid, process start time and the time the run began. A lock whose
-    owner is gone (same host, pid not running, or running but started at another time: a reused
-    pid) is stale and taken over with a warning, so a run killed with SIGKILL does not block its
-    ``--resume``. A lock of another host cannot be checked and counts as live; the error says which
-    file to delete when that run is known to be gone. The lock is re-entrant within one process
-    (an interactive session may prepare a folder twice); it guards against other processes.
-    Left open: two runs that start at the same moment on a folder with a *stale* lock may both
-    remove it; the lock file itself is never seen half written.
-    """
-
-    def __init__(self, path: Path, owner: dict):
-        self.path = path
-        self.owner = owner
-
-    @classmethod
-    def acquire(cls, folder: str | os.PathLike) -> "RunLock":
-        """Take the lock of ``folder`` (which must exist).
-
-        Raises
-        ------
-        OutputFolderBusy
-            A live run holds it; the message names that run and the lock file.
-        """
-        path = Path(folder) / LOCK_NAME
-        pid = os.getpid()
-        owner = {"host": socket.gethostname(), "pid": pid, "process_start": _process_start(pid),
-                 "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
-        for _ in range(3):
-            if cls._create(path, owner):
-                return cls(path, owner)
-            other = cls._read(path)
-            if other is not None and _same_process(other, owner):
-                return cls(path, other)  # held by this process already (re-entrant)
-            if other is not None and cls._live(other):
-                raise OutputFolderBusy(
-                    f"output folder {str(Path(folder))!r} is in use by another run (host "
-                    f"{other.get('host')}, pid {other.get('pid')}, started {other.get('started')}); "
-                    f"wait for it to finish or choose another --out (if that run is gone, "
-                    f"delete {str(path)!r})")
-            log.warning("taking over the stale run lock %s (%s)", path,
-                        "unreadable" if other is None else f"pid {other.get('pid')} is gone")
-            _remove_quietly(path)
-        raise OutputFolderBusy(f"could not take the run lock {str(path)!r}: another run keeps creating it")
-
-    @staticmethod
-    def _create(path: Path, owner: dict) -> bool:
-        """Create the lock file with its content in one step (False if it exists).
-
-        The owner is written to a private temp file that is then hard-linked to the lock name, so
-        no other process can ever read a lock file that is empty or half written (and take it for
-        stale). Where hard links are not available, exclusive creation plus write is used.
-        """
-        tmp = path.with_name(f"{LOCK_NAME}.{owner['pid']}{_TMP_SUFFIX}")
-        tmp.write_text(json.dumps(owner))
-        try:
-            os.link(tmp, path)
-            return True
-        except FileExistsError:
-            return False
-        except OSError:  # no hard links on this file system
-            try:
-                fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                return False
-            with os.fdopen(fd, "w") as fh:
-                json.dump(owner, fh)
-            return True
-        finally:
-            _remove_quietly(tmp)
-
-    @staticmethod
-    def _read(path: Path) -> dict | None:
-        try:
-            data = json.loads(path.read_text())
-        except (OSError, ValueError):
-            return None
-        return data if isinstance(data, dict) and isinstance(data.get("pid"), int) else None
-
-    @staticmethod
-    def _live(owner: dict) -> bool:
-        if owner.get("host") != socket.gethostname():
-            return True
-        return _alive(owner["pid"], owner.get("process_start"))
-
-    def release(self) -> None:
-        """Remove the lock file if it is still this process's (idempotent; a forked worker never
-        removes its parent's lock)."""
-        if os.getpid() != self.owner["pid"]:
-            return
-        current = self._read(self.path)
-        if current is not None and _same_process(current, self.owner):
-            _remove_quietly(self.path)
 
 
 def prepare(folder: str | os.PathLike, resume: bool = False, force: bool = False,
@@ -613,42 +376,8 @@ def prepare(folder: str | os.PathLike, resume: bool = False, force: bool = False
     return store
 
 
-def file_mode() -> int:
-    """Permission bits of a new file as ``open()`` would create it: 0o666 less the process umask."""
-    try:   # Linux: read without changing it (os.umask sets it, for every thread, for a moment)
-        line = next(x for x in Path("/proc/self/status").read_text().splitlines() if x.startswith("Umask:"))
-        mask = int(line.split()[1], 8)
-    except (OSError, StopIteration, ValueError, IndexError):
-        mask = os.umask(0o022)
-        os.umask(mask)
-    return 0o666 & ~mask
-
-
-def new_temp_file(folder: str | os.PathLike, prefix: str) -> tuple[int, str]:
-    """A new temp file in ``folder`` (``<prefix><random>.tmp``) with the permissions of any other output
-    file (:func:`tempfile.mkstemp` alone gives 0o600); returns (file descriptor, path)."""
-    raw = os.fsencode(prefix)
-    if len(raw) > 120:   # leaves room for the random part and the suffix within a 255-byte name
-        prefix = os.fsdecode(raw[:120])
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=_TMP_SUFFIX)
-    try:
-        os.fchmod(fd, file_mode())
-    except BaseException:
-        os.close(fd)
-        _remove_quietly(Path(tmp))
-        raise
-    return fd, tmp
-
-
 def _remove_empty_dir(path: Path) -> None:
     try:
         path.rmdir()
     except OSError:
-        pass
-
-
-def _remove_quietly(path: Path) -> None:
-    try:
-        path.unlink()
-    except FileNotFoundError:
         pass

@@ -200,7 +200,8 @@ def sensitivity_study(inputs, parameters, rel_step: float = DEFAULT_RELATIVE_STE
     these inputs already made by :func:`plan_sensitivity` (then ``rel_step`` is the plan's)."""
     from assessment.runs.cwc import default_jobs, exudyn_module, prepare_workers, select_exudyn_module
     from assessment.runs.points import evaluate_sweep_point
-    from assessment.runs.sweep import DEFAULT_START_METHOD, run_sweep
+    from assessment.runs.local_executor import DEFAULT_START_METHOD
+    from assessment.runs.sweep import run_sweep
     plan = parameters if isinstance(parameters, SensitivityPlan) else plan_sensitivity(inputs, parameters, rel_step)
     parameters, nominal, rel_step = plan.parameters, plan.nominal, plan.rel_step
     select_exudyn_module(fast=False)

@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 
 from assessment.runs.progress import Progress
-from assessment.runs.store import ResultStore, SweepInputError, prepare
+from assessment.runs.errors import SweepInputError
+from assessment.runs.store import ResultStore, prepare
 from assessment.runs.sweep import run_sweep
 from tests.assessment.sweep_dummies import make_points, polynomial, records_csv
 

@@ -7,10 +7,12 @@ import re
 import numpy as np
 import pytest
 
+from assessment.runs import runlock
 from assessment.runs import store as store_mod
-from assessment.runs.store import (LOCK_NAME, CanonicalJSONError, NonFiniteValueError, OutputFolderBusy,
-                              OutputFolderNotEmpty, PointRecord, ResultStore, RunLock, SweepInputError,
-                              canonical_json, inputs_hash, prepare)
+from assessment.runs.canonical import CanonicalJSONError, NonFiniteValueError, canonical_json, inputs_hash
+from assessment.runs.errors import SweepInputError
+from assessment.runs.runlock import LOCK_NAME, OutputFolderBusy, RunLock
+from assessment.runs.store import OutputFolderNotEmpty, PointRecord, ResultStore, prepare
 
 
 def _record(point_id="p001", y=0.1, inputs="a" * 64):
@@ -196,7 +198,7 @@ def test_lock_of_a_live_run_refuses_before_anything_is_deleted(tmp_path):
     proc = _other_process()
     try:
         _write_lock(tmp_path, host=socket.gethostname(), pid=proc.pid,
-                    process_start=store_mod._process_start(proc.pid), started="then")
+                    process_start=runlock._process_start(proc.pid), started="then")
         for kw in ({"force": True}, {"resume": True}):
             with pytest.raises(OutputFolderBusy, match=f"in use by another run .*pid {proc.pid}.*{LOCK_NAME}"):
                 prepare(tmp_path, **kw)
@@ -218,7 +220,7 @@ def test_reused_pid_unreadable_lock_and_other_host(tmp_path):
     proc = _other_process()
     try:   # a live pid whose start time differs from the recorded one: a reused pid, stale
         _write_lock(tmp_path, host=host, pid=proc.pid, process_start="1", started="then")
-        if store_mod._process_start(proc.pid) is not None:
+        if runlock._process_start(proc.pid) is not None:
             prepare(tmp_path).release()
     finally:
         proc.kill()

@@ -11,9 +11,11 @@ from pathlib import Path
 import pytest
 
 from assessment.runs.progress import Progress
-from assessment.runs.store import ResultStore, SweepInputError, inputs_hash, prepare
-from assessment.runs.sweep import (DEFAULT_START_METHOD, EXIT_INTERRUPTED, EXIT_OK, EXIT_POINTS_FAILED,
-                              SweepInterrupted, run_sweep)
+from assessment.runs.canonical import inputs_hash
+from assessment.runs.errors import SweepInputError
+from assessment.runs.local_executor import DEFAULT_START_METHOD
+from assessment.runs.store import ResultStore, prepare
+from assessment.runs.sweep import EXIT_INTERRUPTED, EXIT_OK, EXIT_POINTS_FAILED, SweepInterrupted, run_sweep
 from tests.assessment.sweep_dummies import make_points, polynomial, records_csv
 
 REPO = Path(__file__).resolve().parents[3]
@@ -330,7 +332,8 @@ def test_point_timeout_needs_worker_processes():
 
 
 def test_an_explicit_local_executor_is_the_default_engine():
-    from assessment.runs.sweep import InProcess, LocalProcesses
+    from assessment.runs.executor import InProcess
+    from assessment.runs.local_executor import LocalProcesses
     points = make_points(5, modes={1: "raise", 3: "exit"})
     default = run_sweep(points, polynomial, jobs=2)
     assert run_sweep(points, polynomial, executor=LocalProcesses(2)).records == default.records
@@ -339,7 +342,7 @@ def test_an_explicit_local_executor_is_the_default_engine():
 
 
 def test_an_executor_excludes_jobs_start_method_and_in_process():
-    from assessment.runs.sweep import LocalProcesses
+    from assessment.runs.local_executor import LocalProcesses
     for extra in ({"jobs": 2}, {"in_process": True}, {"start_method": "spawn" if
                                                       DEFAULT_START_METHOD != "spawn" else "fork"}):
         with pytest.raises(SweepInputError, match="executor= replaces"):
@@ -360,7 +363,7 @@ def test_forkserver_workers_run_their_points():
 
 def test_a_point_that_cannot_write_is_an_environment_failure_and_recomputed_on_resume(tmp_path):
     from assessment.runs.store import ResultStore
-    from assessment.runs.sweep import ENVIRONMENT_KIND
+    from assessment.runs.executor import ENVIRONMENT_KIND
     points = make_points(2, modes={1: "enospc"})
     store = ResultStore(tmp_path)
     first = run_sweep(points, polynomial, jobs=1, store=store, in_process=True)
