@@ -152,7 +152,8 @@ def plot_case_file(csv_path, limit=0.9, scenario=None):
     plot_wind_history(d["time_s"], {"front running gear": d["wind_front_ms"], "rear running gear": d["wind_rear_ms"]},
                       ax=top)
     forces, styles = _wheel_forces(d, wheelsets)
-    settled = scenario is not None and scenario.wind_model == "steady" and instant.sample == len(d) - 1
+    settled = (scenario is not None and not wind_model(scenario.wind_model).reads_maximum_over_time
+               and instant.sample == len(d) - 1)
     text = (f"assessed: {'settled' if settled else 'max'} {instant.value:.3f} ({_GEARS[instant.gear]}) "
             f"at t = {instant.time_s:.2f} s")
     plot_wheel_forces(d["time_s"], forces, {"filtered dQ/Q0 front": d["unloading_filtered_front"],

@@ -24,8 +24,6 @@ CONSTANT_INPUTS = {"air_density_kg_m3": "scenario.air_density", "reference_area_
                    "ramp_time_constant_s": "scenario.solver.ramp_time_constant_s"}
 """run.json ``constants`` -> the input they come from (``assessment.io.outputs.constants``)."""
 
-USED_BY = {"gust": ("chinese_hat",), "turbulence": ("stochastic",), "admittance": ("stochastic",),
-           "unsteady": ("chinese_hat", "stochastic")}
 
 
 class ProvenanceSections:
@@ -74,7 +72,8 @@ class ProvenanceSections:
         if group == "filter":
             used = (self.f.scenario.get("solver") or {}).get("method") == "transient"
         else:
-            used = wind in USED_BY.get(group, ())
+            from assessment.settings.wind_models import WIND_MODELS
+            used = group in getattr(WIND_MODELS.get(wind), "parameter_blocks", ())
         state = badge("used by this run", "pass") if used else badge("not used by this run", "info")
         file_data, file_ok, changed = self.scenario_file
         cls = record_class("scenario")

@@ -124,8 +124,8 @@ class PointModel:
 
     @property
     def static(self) -> bool:
-        """True on the static steady-wind path."""
-        return self.wind.name == "steady" and self.scenario.solver.method == "static"
+        """True on the static path (a wind model that is not transient only, i.e. steady wind, solved statically)."""
+        return not self.wind.transient_only and self.scenario.solver.method == "static"
 
     def __call__(self, wind_speed_ms: float) -> np.ndarray:
         if self.static:

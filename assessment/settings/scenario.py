@@ -113,7 +113,7 @@ class Scenario:
     allow_a_q_outside_standard_range: bool = spec("-", "accept |a_q| > 1 m/s^2", False)
     wind_angle_deg: float = spec("deg", "angle between track and wind (90: crosswind)", 90.0, min=0.0, max=180.0)
     wind_side: str = spec("-", "side the wind comes from", "right", choices=("right", "left"))
-    wind_model: str = spec("-", "wind model (assessment.settings.wind_models)", "steady", choices=tuple(WIND_MODELS))
+    wind_model: str = spec("-", "wind model (assessment.settings.wind_models)", "steady", choices=WIND_MODELS.keys())
     air_density: float = spec("kg/m^3", "air density rho", 1.225, min_exclusive=0.5, max=2.0)
     gravity: float = spec("m/s^2", "gravitational acceleration", 9.81, min_exclusive=9.0, max=10.5)
     reference_curves: tuple[str, ...] = spec("-", "reference curve files, relative to this file", ())

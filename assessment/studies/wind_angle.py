@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from assessment.settings.wind_models import wind_model
 from wind.records import InputError
 
 DEFAULT_RANGE_DEG = (30.0, 150.0)
@@ -129,7 +130,7 @@ def worst_angle_study(inputs, lo_deg: float = DEFAULT_RANGE_DEG[0], hi_deg: floa
     """The worst wind angle of every (train speed, a_q) of the inputs' scenario (steady wind)."""
     from assessment.search.evaluation import evaluate_point
     scenario, vehicle = inputs.scenario, inputs.vehicle
-    if scenario.wind_model != "steady":
+    if wind_model(scenario.wind_model).transient_only:
         raise InputError("the worst-angle study needs steady wind (wind_model: steady): every angle is a full "
                          "critical-wind search", inputs.scenario_file or "scenario", "wind_model")
     check_angle_coverage(vehicle, scenario, lo_deg, hi_deg)

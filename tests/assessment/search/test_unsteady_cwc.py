@@ -3,10 +3,9 @@ import dataclasses
 
 import pytest
 
-from vehicles.registry import ESTIMATE_MODEL
-
 from assessment.search.evaluation import evaluate_point
 from tests.vehicles.five_mass_fixtures import default_scenario, default_vehicle
+from vehicles.registry import ESTIMATE_MODEL
 
 
 @pytest.fixture(scope="module")
