@@ -16,6 +16,11 @@ Every field of a record dataclass may carry metadata that drives validation:
 ``max_length``
     Most entries of a table.
 
+A record class may define ``normalise_mapping(data, file, path)`` (a static method) to read a second spelling of
+its keys: :func:`from_mapping` passes the parsed mapping through it first (the scenario's ``wind:`` block); it
+returns the mapping in the record's own spelling and ``{own key: the key path as written}``, so that errors name
+the key as the file spells it.
+
 Errors name the file, the key path, the value found (shortened: an error text never grows with the
 input) and what was expected, and list every missing key at once. Numbers must be finite: NaN and inf
 are refused everywhere, and so are integers beyond the floating-point range.
@@ -233,6 +238,22 @@ def from_mapping(cls: type[T], data: Any, *, file: str | Path | None = None, pat
     if not isinstance(data, dict):
         raise InputError(f"expected a mapping of keys for {cls.__name__}, found {_describe(data)}", file,
                          path or None)
+    normalise = getattr(cls, "normalise_mapping", None)   # a record that reads a second spelling of its keys
+    if normalise is not None:
+        data, written = normalise(data, file, path)
+        try:
+            return _from_mapping(cls, data, file, path)
+        except InputError as err:   # name the key as the file spells it
+            key = err.key_path or ""
+            for top, where in written.items():
+                full = _join(path, top)
+                if key == full or key.startswith(full + "."):
+                    raise InputError(err.detail, err.file, where + key[len(full):]) from None
+            raise
+    return _from_mapping(cls, data, file, path)
+
+
+def _from_mapping(cls: type[T], data: dict, file: str | Path | None, path: str) -> T:
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
     unknown = sorted(set(map(_key_text, data)) - set(fields))
     if unknown:

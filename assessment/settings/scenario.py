@@ -8,7 +8,7 @@ from assessment.criterion.reference import DECISION_RULES
 from assessment.settings.wind_models import WIND_MODELS
 from vehicles.contract import SolverSettings
 from vehicles.registry import DEFAULT_MODEL, MODELS
-from wind.records import FieldError, describe, spec
+from wind.records import FieldError, InputError, describe, spec
 from wind.admittance import AdmittanceSet
 from wind.gust import ChineseHatParameters
 from wind.histories import check_load_fluctuation
@@ -131,6 +131,40 @@ class Scenario:
     turbulence: TurbulenceParameters = spec("-", "Cooper spectrum and synthesis grid", TurbulenceParameters())
     admittance: AdmittanceSet = spec("-", "aerodynamic admittance per load component", AdmittanceSet())
     unsteady: UnsteadySettings = spec("-", "gust timing and stochastic statistics", UnsteadySettings())
+
+    @staticmethod
+    def normalise_mapping(data: dict, file=None, path: str = "") -> dict:
+        """A scenario file may give the wind model with its parameters in one block,
+        ``wind: {model: NAME, <the model's parameter blocks>}``, instead of ``wind_model: NAME`` and the blocks
+        at the top (both spellings are read; one file uses one). Returns the mapping in the top-level spelling and
+        where each of its keys was written (``wind.gust`` for ``gust``), for the errors.
+        """
+        if "wind" not in data:
+            return data, {}
+        where = f"{path}.wind" if path else "wind"
+        wind = data["wind"]
+        if not isinstance(wind, dict):
+            raise InputError(f"expected a mapping {{model: NAME, <its parameter blocks>}}, found {describe(wind)}",
+                             file, where)
+        blocks = sorted({b for m in WIND_MODELS.values() for b in m.parameter_blocks})
+        twice = [k for k in ("wind_model", *blocks) if k in data]
+        if twice:
+            raise InputError(f"the wind model and its parameters are given twice: in wind: and as {twice} at the "
+                             "top; give them once (wind: {model: NAME, ...})", file, where)
+        if "model" not in wind:
+            raise InputError(f"missing key {where}.model (one of {sorted(WIND_MODELS)})", file, where)
+        model = wind["model"]
+        if model not in WIND_MODELS:
+            raise InputError(f"expected one of {sorted(WIND_MODELS)}, found {describe(model)}", file, f"{where}.model")
+        own = WIND_MODELS[model].parameter_blocks
+        other = sorted(set(wind) - {"model"} - set(own))
+        if other:
+            raise InputError(f"the {model} wind model takes {list(own) or 'no parameter blocks'}, found {other}",
+                             file, where)
+        out = {k: v for k, v in data.items() if k != "wind"}
+        out["wind_model"] = model
+        out.update({k: v for k, v in wind.items() if k != "model"})
+        return out, {"wind_model": f"{where}.model", **{k: f"{where}.{k}" for k in wind if k != "model"}}
 
     def __post_init__(self):
         lo, hi = A_Q_STANDARD_RANGE_MS2
