@@ -86,7 +86,8 @@ def _dispatch(argv, state):
     command = SUBCOMMANDS.get(name, MAIN)
     prepare_argv = getattr(command, "prepare_argv", list)
     try:
-        args = command.parser().parse_args(prepare_argv(argv[1:] if name else argv))
+        parser = command.parser(tuple(SUBCOMMANDS)) if command is MAIN else command.parser()
+        args = parser.parse_args(prepare_argv(argv[1:] if name else argv))
     except SystemExit as stop:
         return int(stop.code or 0)
     debug = state.debug = getattr(args, "debug", False)

@@ -152,3 +152,54 @@ def test_modules_outside_the_exudyn_layer_import_with_exudyn_blocked():
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "blocked-ok" in out.stdout  # the block is real: the Exudyn layer does fail to import
+
+
+def import_circles(modules):
+    """The groups of project modules that import each other in a circle (strongly connected components of the
+    import graph, every import counted: module level, inside functions and under TYPE_CHECKING)."""
+    graph = {name: {resolve(i, modules) for i in imports_of(path, name)} - {None, name}
+             for name, path in modules.items()}
+    order, low, stack, on_stack, circles = {}, {}, [], set(), []
+
+    def visit(v):
+        order[v] = low[v] = len(order)
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(graph[v]):
+            if w not in order:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], order[w])
+        if low[v] == order[v]:
+            group = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                group.append(w)
+                if w == v:
+                    break
+            if len(group) > 1:
+                circles.append(sorted(group))
+
+    for v in sorted(graph):
+        if v not in order:
+            visit(v)
+    return circles
+
+
+def test_no_import_circle():
+    assert import_circles(project_modules()) == []
+
+
+def test_a_planted_import_circle_is_found(tmp_path):
+    modules = project_modules()
+    planted = tmp_path / "filtering.py"
+    source = (ROOT / "assessment" / "criterion" / "filtering.py").read_text()
+    planted.write_text(source + "\n\ndef _later():\n    from assessment.criterion.unloading import gear_unloading\n")
+    modules["assessment.criterion.filtering"] = planted
+    unloading = tmp_path / "unloading.py"
+    unloading.write_text((ROOT / "assessment" / "criterion" / "unloading.py").read_text()
+                         + "\nfrom assessment.criterion.filtering import lowpass\n")
+    modules["assessment.criterion.unloading"] = unloading
+    assert import_circles(modules) == [["assessment.criterion.filtering", "assessment.criterion.unloading"]]

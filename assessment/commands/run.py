@@ -19,13 +19,12 @@ NAME = None
 DESCRIPTION = "Characteristic wind curve (CWC) of a railway vehicle under crosswind, EN 14067-6 style."
 
 
-def parser():
-    """The main command's options."""
+def parser(subcommands=()):
+    """The main command's options; ``subcommands``: the names ``--help`` lists (``run_cwc.py`` passes them)."""
     from assessment.runs.local_executor import DEFAULT_START_METHOD, START_METHODS
     from assessment.settings.wind_models import WIND_MODELS
-    from assessment.commands import SUBCOMMANDS
     p = Parser(prog=prog(), description=DESCRIPTION,
-               epilog=f"subcommands ({prog()} NAME --help): " + ", ".join(SUBCOMMANDS))
+               epilog=f"subcommands ({prog()} NAME --help): " + ", ".join(subcommands) if subcommands else None)
     input_options(p)
     p.add_argument("--version", action="version", version=version_text(),
                    help="print the tool's version (and Exudyn's) and exit")

@@ -5,7 +5,6 @@ sample, the overturning stop (on its evidence only) and the refusal of states th
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,8 +13,8 @@ import exudyn as exu
 from vehicles.contract import RunState
 from vehicles.wheel_rail.fast import OUTPUTS
 
-if TYPE_CHECKING:
-    from vehicles.multibody.case import MultibodyCase
+# The sampler reads its case (vehicles.multibody.case.MultibodyCase), which imports this module: the case is not
+# annotated here, so that the import goes one way.
 
 _Q_RIGHT = OUTPUTS.index("q_right")
 
@@ -76,7 +75,7 @@ class Sampler:
     counts the steps Exudyn reduced below the nominal step after Newton failures (:attr:`reduced_steps`).
     """
 
-    def __init__(self, case: MultibodyCase, every: int, start_time_s: float = 0.0, state_period_s: float | None = None):
+    def __init__(self, case, every: int, start_time_s: float = 0.0, state_period_s: float | None = None):
         self.case, self.every = case, max(int(every), 1)
         self.period = self.every * case.time_step_s
         self.first = int(round(start_time_s / self.period))      # the grid index of the start sample
