@@ -1,12 +1,12 @@
 """``animate``: one run of the multibody car, written to be watched."""
 from __future__ import annotations
 
-import argparse
-import math
 import sys
 
+from assessment.commands.options import (
+    Parser, doc, file_options, file_path, integer, new_output_folder, positive_float, prog,
+)
 from assessment.settings.exit_codes import ExitCode
-from assessment.commands.options import prog, doc, shown, Parser, integer, file_path, file_options, new_output_folder
 
 NAME = 'animate'
 """The subcommand's name (None: the main command)."""
@@ -17,21 +17,12 @@ def parser():
     from assessment.settings.wind_models import WIND_MODELS
     from vehicles.registry import MODELS
 
-    def positive(text):
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if not 0.0 < value < math.inf:
-            raise argparse.ArgumentTypeError(f"expected a number > 0, found {shown(text)}")
-        return value
-
     p = Parser(prog=prog() + " animate",
                 description="Run one case of the multibody car and write what a user watches: Exudyn's solution file "
                             "(replayed by mbs.SolutionViewer), an end-view GIF and the wheel-rail contact figure at "
                             "the assessed instant; see " + doc("multibody.md") + ", 'What you see'.")
-    p.add_argument("--speed-kmh", type=positive, required=True, help="train speed [km/h]")
-    p.add_argument("--wind-speed", type=positive, required=True, help="(mean) wind speed [m/s]")
+    p.add_argument("--speed-kmh", type=positive_float, required=True, help="train speed [km/h]")
+    p.add_argument("--wind-speed", type=positive_float, required=True, help="(mean) wind speed [m/s]")
     p.add_argument("--out", type=file_path, required=True, help="output folder (new or empty; --force to reuse)")
     file_options(p)
     animated = next(name for name, entry in MODELS.items() if entry.animated)
@@ -41,11 +32,11 @@ def parser():
     p.add_argument("--wind-angle-deg", type=float, help="wind angle [deg] (90 = crosswind)")
     p.add_argument("--wind-side", choices=("right", "left"), help="side the wind comes from")
     p.add_argument("--seed", type=integer, help="stochastic: base seed of the random phases (realisation 0 is run)")
-    p.add_argument("--exaggeration", type=positive, default=3.0,
+    p.add_argument("--exaggeration", type=positive_float, default=3.0,
                    help="factor on the displacements and rotations in the animation (default 3)")
-    p.add_argument("--frame-period-s", type=positive, default=0.5,
+    p.add_argument("--frame-period-s", type=positive_float, default=0.5,
                    help="simulated time between GIF frames [s] (default 0.5)")
-    p.add_argument("--solution-period-s", type=positive,
+    p.add_argument("--solution-period-s", type=positive_float,
                    help="write period of the solution file [s] (default 0.02, or the model's output sample period "
                         "if longer)")
     p.add_argument("--force", action="store_true", help="write into a folder that is not empty")
@@ -53,7 +44,6 @@ def parser():
     p.add_argument("--quiet", action="store_true", help="only errors on stderr")
     p.add_argument("--debug", action="store_true", help="tracebacks and debug logging")
     return p
-
 
 
 def run(args, state=None):

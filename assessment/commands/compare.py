@@ -22,7 +22,6 @@ def parser():
     return p
 
 
-
 def run(args, state=None):
     from assessment.report import write_comparison
     labels = None if args.labels is None else [s.strip() for s in args.labels.split(",")]

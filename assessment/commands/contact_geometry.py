@@ -31,7 +31,6 @@ def parser():
     return p
 
 
-
 def prepare_argv(argv):
     """``--y-mm -10:10:0.5``: argparse would take the negative range for an option."""
     out = list(argv)

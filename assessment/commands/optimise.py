@@ -31,7 +31,6 @@ def parser():
     return p
 
 
-
 def run(args, state=None):
     from assessment.io.inputs import Overrides, load_inputs
     from assessment.studies.optimisation import Bound, optimise, write_optimisation

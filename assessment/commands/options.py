@@ -180,24 +180,23 @@ def file_path(text):
     return Path(text)
 
 
-def seconds(text):
+def _positive(text, what: str) -> float:
+    """A finite number > 0, or an option error naming ``what`` was expected."""
     try:
         value = float(text)
     except ValueError:
         value = math.nan
     if not 0.0 < value < math.inf:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, found {text!r}")
+        raise argparse.ArgumentTypeError(f"expected {what} > 0, found {shown(text)}")
     return value
+
+
+def seconds(text):
+    return _positive(text, "a number of seconds")
 
 
 def positive_float(text):
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not 0.0 < value < math.inf:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, found {shown(text)}")
-    return value
+    return _positive(text, "a number")
 
 
 def angle_range(text):

@@ -26,7 +26,6 @@ def parser():
     return p
 
 
-
 def run(args, state=None):
     from assessment.report import write_report
     options = {} if args.max_time_histories is None else {"max_time_histories": args.max_time_histories}

@@ -30,7 +30,6 @@ def parser():
     return p
 
 
-
 def run(args, state=None):
     from assessment.studies.risk import line_risk, load_climate, read_angle_grid, read_critical_curve, write_risk
     climate = load_climate(args.climate)

@@ -68,7 +68,6 @@ def parser(subcommands=()):
     return p
 
 
-
 def executor_of(args):
     """The executor the options ask for: None (local processes) or a DaskExecutor."""
     from assessment.runs.errors import SweepInputError

@@ -39,7 +39,6 @@ def parser():
     return p
 
 
-
 def run(args, state=None):
     from assessment.io.inputs import Overrides, load_inputs
     from assessment.io.outputs import check_output_folder

@@ -30,7 +30,6 @@ def parser():
     return p
 
 
-
 def run(args, state=None):
     from assessment.io.inputs import Overrides, load_inputs
     from assessment.studies.wind_angle import REFERENCE_ANGLE_DEG, worst_angle_study, write_worst_angle

@@ -64,13 +64,13 @@ CONSTANTS_SOURCE = ("unloading limit 0.9: EN 14067-6 criterion as described by H
                     "and g: project defaults; all are inputs")
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a new temp file beside ``path`` and rename it over ``path``; on any failure
-    (or an interrupt) the temp file is removed and ``path`` keeps its old content."""
+def write_atomic(path: Path, write, binary: bool = False) -> None:
+    """Call ``write(file)`` on a new temp file beside ``path`` and rename it over ``path``; on any failure (or an
+    interrupt) the temp file is removed and ``path`` keeps its old content."""
     fd, tmp = new_temp_file(path.parent, f".{path.name}.")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8")) as fh:
+            write(fh)
         os.replace(tmp, path)
     except OSError as err:
         _remove(tmp)
@@ -78,6 +78,11 @@ def write_text_atomic(path: Path, text: str) -> None:
     except BaseException:
         _remove(tmp)
         raise
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (:func:`write_atomic`)."""
+    write_atomic(path, lambda fh: fh.write(text))
 
 
 def named_write_error(err: OSError, path: str | Path) -> OSError:
@@ -102,17 +107,7 @@ def save_figure(fig: Figure, path: Path, dpi: int = 110, run_id: str = "") -> No
     if run_id:
         fig.text(0.995, 0.995, run_id, ha="right", va="top", fontsize=6, color="0.4")
     try:
-        fd, tmp = new_temp_file(path.parent, f".{path.name}.")
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                fig.savefig(fh, dpi=dpi, format="png")
-            os.replace(tmp, path)
-        except OSError as err:
-            _remove(tmp)
-            raise named_write_error(err, path) from err
-        except BaseException:
-            _remove(tmp)
-            raise
+        write_atomic(path, lambda fh: fig.savefig(fh, dpi=dpi, format="png"), binary=True)
     finally:
         plt.close(fig)
 
