@@ -15,6 +15,11 @@ Every field of a record dataclass may carry metadata that drives validation:
 
 ``max_length``
     Most entries of a table.
+``read_by``
+    The field is not a key of the file: the record's ``normalise_mapping`` builds it (already checked) from
+    another key.
+``pairs``
+    The field holds (name, record) pairs, written as a mapping by :func:`as_dict`.
 
 A record class may define ``normalise_mapping(data, file, path)`` (a static method) to read a second spelling of
 its keys: :func:`from_mapping` passes the parsed mapping through it first (the scenario's ``wind:`` block); it
@@ -194,6 +199,8 @@ def _table(value, meta, file, path, item_type):
 
 
 def _convert(value, tp, meta, file, path):
+    if meta.get("read_by"):     # built by the record's normalise_mapping from another key (already checked)
+        return value
     tp, optional = _unwrap_optional(tp)
     if value is None:
         if optional:
@@ -293,7 +300,8 @@ def _check_lengths(cls, values, fields, file, path):
 def as_dict(record: Any) -> Any:
     """Plain-data (YAML-ready) mapping of a record, recursively; tuples become lists."""
     if dataclasses.is_dataclass(record):
-        return {f.name: as_dict(getattr(record, f.name)) for f in dataclasses.fields(record) if f.init}
+        return {f.name: ({k: as_dict(v) for k, v in getattr(record, f.name)} if f.metadata.get("pairs")
+                         else as_dict(getattr(record, f.name))) for f in dataclasses.fields(record) if f.init}
     if isinstance(record, (tuple, list)):
         return [as_dict(v) for v in record]
     return record

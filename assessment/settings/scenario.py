@@ -5,10 +5,10 @@ import numpy as np
 
 from assessment.criterion.filtering import FilterSettings
 from assessment.criterion.reference import DECISION_RULES
-from assessment.settings.wind_models import WIND_MODELS
+from assessment.settings.wind_models import WIND_MODELS, UnsteadySettings
 from vehicles.contract import SolverSettings
 from vehicles.registry import DEFAULT_MODEL, MODELS
-from wind.records import FieldError, InputError, describe, spec
+from wind.records import FieldError, InputError, describe, from_mapping, spec
 from wind.admittance import AdmittanceSet
 from wind.gust import ChineseHatParameters
 from wind.histories import check_load_fluctuation
@@ -71,27 +71,9 @@ class SearchSettings:
         "false: every evaluation is a full run", True)
 
 
-@dataclass(frozen=True)
-class UnsteadySettings:
-    """Timing of the gust runs and the statistics of the stochastic method (EN 14067-6 Annex J)."""
-
-    assessment_start_time_s: float = spec("s", "unsteady runs: the maximum is searched from this time on (the "
-                                          "seed's 10 s ramp allowance, sec. 5.2)", 10.0, min=0.0, max=3600.0)
-    gust_peak_time_s: float = spec("s", "time at which the gust peak meets the assessed running gear "
-                                   "(after the load ramp)", 20.0, min_exclusive=0.0, max=3600.0)
-    gust_end_time_s: float = spec("s", "simulated time of a gust run", 30.0, min_exclusive=0.0, max=3600.0)
-    realisations: int = spec("-", "stochastic: realisations (random phase sets) per point", 20, min=2, max=10000)
-    seed: int = spec("-", "stochastic: base seed; realisation k uses SeedSequence(seed).spawn", 2015, min=0,
-                     max=2**63 - 1)
-    confidence: float = spec("-", "confidence level of the interval of the mean", 0.95, min_exclusive=0.0,
-                             max_exclusive=1.0)
-    interval_method: str = spec("-", "student_t or bootstrap", "student_t", choices=("student_t", "bootstrap"))
-
-    def __post_init__(self):
-        if not self.assessment_start_time_s < self.gust_peak_time_s < self.gust_end_time_s:
-            raise ValueError("unsteady: need assessment_start_time_s < gust_peak_time_s < gust_end_time_s")
-        if self.gust_end_time_s <= self.gust_peak_time_s:
-            raise ValueError("unsteady.gust_end_time_s must be later than unsteady.gust_peak_time_s")
+_OWN_BLOCKS = ("gust", "turbulence", "admittance", "unsteady")
+"""The wind-model parameter blocks that are fields of the scenario record (assessment.settings.wind_models'
+UNSTEADY_BLOCKS); any other block of a model is read into ``Scenario.wind_parameters``."""
 
 
 @dataclass(frozen=True)
@@ -131,6 +113,9 @@ class Scenario:
     turbulence: TurbulenceParameters = spec("-", "Cooper spectrum and synthesis grid", TurbulenceParameters())
     admittance: AdmittanceSet = spec("-", "aerodynamic admittance per load component", AdmittanceSet())
     unsteady: UnsteadySettings = spec("-", "gust timing and stochastic statistics", UnsteadySettings())
+    wind_parameters: tuple = spec("-", "the wind model's parameter blocks that are not blocks of this record, as "
+                                  "(name, record) pairs: read from the wind: block (or, as inputs.yaml echoes "
+                                  "them, a mapping of the blocks)", (), pairs=True, read_by="normalise_mapping")
 
     @staticmethod
     def normalise_mapping(data: dict, file=None, path: str = "") -> dict:
@@ -140,14 +125,28 @@ class Scenario:
         where each of its keys was written (``wind.gust`` for ``gust``), for the errors.
         """
         if "wind" not in data:
-            return data, {}
+            if "wind_parameters" not in data:
+                return data, {}
+            # the spelling inputs.yaml echoes: wind_model and wind_parameters: {block: {...}} at the top
+            where = f"{path}.wind_parameters" if path else "wind_parameters"
+            given, model = data["wind_parameters"], data.get("wind_model", "steady")
+            if not isinstance(given, dict) or model not in WIND_MODELS:
+                raise InputError(f"expected a mapping of the {model} wind model's own parameter blocks, found "
+                                 f"{describe(given)}", file, where)
+            records = WIND_MODELS[model].parameters
+            stray = sorted(set(given) - (set(records) - set(_OWN_BLOCKS)))
+            if stray:
+                raise InputError(f"the {model} wind model has no parameter blocks {stray} outside the scenario's own",
+                                 file, where)
+            own = tuple((k, from_mapping(records[k], v, file=file, path=f"{where}.{k}")) for k, v in given.items())
+            return {**data, "wind_parameters": own}, {}
         where = f"{path}.wind" if path else "wind"
         wind = data["wind"]
         if not isinstance(wind, dict):
             raise InputError(f"expected a mapping {{model: NAME, <its parameter blocks>}}, found {describe(wind)}",
                              file, where)
-        blocks = sorted({b for m in WIND_MODELS.values() for b in m.parameter_blocks})
-        twice = [k for k in ("wind_model", *blocks) if k in data]
+        blocks = sorted({b for m in WIND_MODELS.values() for b in m.parameter_blocks if b in _OWN_BLOCKS})
+        twice = [k for k in ("wind_model", "wind_parameters", *blocks) if k in data]
         if twice:
             raise InputError(f"the wind model and its parameters are given twice: in wind: and as {twice} at the "
                              "top; give them once (wind: {model: NAME, ...})", file, where)
@@ -163,10 +162,28 @@ class Scenario:
                              file, where)
         out = {k: v for k, v in data.items() if k != "wind"}
         out["wind_model"] = model
-        out.update({k: v for k, v in wind.items() if k != "model"})
+        records = WIND_MODELS[model].parameters
+        out.update({k: v for k, v in wind.items() if k in _OWN_BLOCKS})
+        own = tuple((k, from_mapping(records[k], v, file=file, path=f"{where}.{k}")) for k, v in wind.items()
+                    if k != "model" and k not in _OWN_BLOCKS)
+        if own:
+            out["wind_parameters"] = own
         return out, {"wind_model": f"{where}.model", **{k: f"{where}.{k}" for k in wind if k != "model"}}
 
+    def wind_block(self, name: str):
+        """A parameter block of the wind model: one of this record's own blocks, one read into
+        :attr:`wind_parameters`, or the record's defaults where the file gave none."""
+        if name in _OWN_BLOCKS:
+            return getattr(self, name)
+        given = dict(self.wind_parameters)
+        return given[name] if name in given else WIND_MODELS[self.wind_model].parameters[name]()
+
     def __post_init__(self):
+        model = WIND_MODELS.get(self.wind_model)
+        stray = [k for k, _ in self.wind_parameters if model is None or k not in model.parameters or k in _OWN_BLOCKS]
+        if stray:
+            raise FieldError("wind_parameters", f"blocks {stray} are not parameter blocks of the {self.wind_model} "
+                             "wind model outside this record's own")
         lo, hi = A_Q_STANDARD_RANGE_MS2
         outside = [a for a in self.a_q_ms2 if not lo <= a <= hi]
         if outside and not self.allow_a_q_outside_standard_range:

@@ -1,6 +1,11 @@
 """The tool's version: one place, read by setup.cfg (attr:), run.json and every stored point's inputs."""
-TOOL_VERSION = "0.4.0"
-"""0.4.0: the multibody car restarts (its stochastic and gust evaluations near an earlier full run are rerun in
+TOOL_VERSION = "0.5.0"
+"""0.5.0: the code in folders that are its layers (results unchanged: the default cwc.csv and the others of
+tests/test_results_unchanged.py byte-identical); every run has a run_id; vehicle values outside their
+plausibility envelope are warned about (--strict: refused); the report carries the items a laboratory's report
+needs; the scenario accepts a wind: block and the wind models' own parameter records (inputs.yaml gains
+wind_parameters).
+0.4.0: the multibody car restarts (its stochastic and gust evaluations near an earlier full run are rerun in
 windows), starts its searches at the five-mass model's critical wind speed of the same load histories, and runs
 at a Newton tolerance of 1e-3; a run that overturns before the assessment start reads as overturned; reference
 curves declare their wind speed definition (unlike ones are not comparable) and the scenario its decision rule

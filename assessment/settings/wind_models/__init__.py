@@ -20,16 +20,17 @@ with its subclass and one :func:`register` call (tests/assessment/settings/test_
 test file and runs a point with it).
 """
 from assessment.settings.wind_models.base import (
-    SETTLE_TOLERANCE, SETTLE_WINDOW_S, AssessedInstant, PointContext, Run, WindModel, filtered_unloading,
-    largest_filtered_unloading,
+    SETTLE_TOLERANCE, SETTLE_WINDOW_S, UNSTEADY_BLOCKS, AssessedInstant, PointContext, Run, WindModel,
+    filtered_unloading, largest_filtered_unloading,
 )
 from assessment.settings.wind_models.chinese_hat import ChineseHat
 from assessment.settings.wind_models.steady import Steady
 from assessment.settings.wind_models.stochastic import Stochastic
+from assessment.settings.wind_models.unsteady import UnsteadySettings
 
-__all__ = ["SETTLE_TOLERANCE", "SETTLE_WINDOW_S", "AssessedInstant", "ChineseHat", "PointContext", "Run", "Steady",
-           "Stochastic", "WIND_MODELS", "WindModel", "filtered_unloading", "largest_filtered_unloading", "register",
-           "wind_model"]
+__all__ = ["SETTLE_TOLERANCE", "SETTLE_WINDOW_S", "UNSTEADY_BLOCKS", "AssessedInstant", "ChineseHat", "PointContext",
+           "Run", "Steady", "Stochastic", "UnsteadySettings", "WIND_MODELS", "WindModel", "filtered_unloading",
+           "largest_filtered_unloading", "register", "wind_model"]
 
 WIND_MODELS: dict = {}
 """name -> wind model: the one list of the wind models."""

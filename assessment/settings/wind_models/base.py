@@ -19,6 +19,8 @@ if TYPE_CHECKING:
 # The methods take the scenario record (assessment.settings.scenario.Scenario) unannotated: the record imports
 # this table (its wind_model choices), and the import goes one way.
 
+UNSTEADY_BLOCKS = ("gust", "turbulence", "admittance", "unsteady")
+"""The scenario's own blocks of wind-model parameters (run.json's ``unsteady_constants``)."""
 SETTLE_WINDOW_S = 2.0
 """A steady-wind transient run counts as settled when its filtered unloading changes by less than
 :data:`SETTLE_TOLERANCE` over this final window [s]."""
@@ -145,14 +147,21 @@ class WindModel:
     label = ""
     transient_only = True
     aggregates_realisations = False
-    parameter_blocks: tuple = ()
-    """The scenario's blocks of this model's parameters (``gust``, ``turbulence``, ``admittance``, ``unsteady``):
-    run.json and the report echo them as the constants the run used."""
+    parameters: dict = {}
+    """The model's parameter records: block name -> record class (a strict YAML record like the others). A block
+    that is one of the scenario's own (``gust``, ``turbulence``, ``admittance``, ``unsteady``) is read there; any
+    other is read from the scenario's ``wind:`` block into ``Scenario.wind_parameters``. inputs.yaml, run.json and
+    the report echo them."""
+
+    @property
+    def parameter_blocks(self) -> tuple:
+        """The names of the model's parameter blocks."""
+        return tuple(self.parameters)
 
     @property
     def uses_unsteady_constants(self) -> bool:
-        """Whether the run records the unsteady constants (a model with parameter blocks of its own)."""
-        return bool(self.parameter_blocks)
+        """Whether the run records the scenario's unsteady constants (a model that reads any of their blocks)."""
+        return any(block in UNSTEADY_BLOCKS for block in self.parameters)
     bracket_factors = (1.0, 1.0)
     """Search bracket around the static steady critical wind speed u_s, as multiples of u_s."""
     reads_maximum_over_time = True

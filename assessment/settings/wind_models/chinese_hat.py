@@ -7,14 +7,15 @@ from __future__ import annotations
 import math
 
 from assessment.settings.wind_models.base import PointContext, Run, WindModel
-from wind.gust import reported_from_mean_ms, running_gear_wind_speeds_ms
+from assessment.settings.wind_models.unsteady import UnsteadySettings
+from wind.gust import ChineseHatParameters, reported_from_mean_ms, running_gear_wind_speeds_ms
 from wind.histories import gust_history, time_grid
 
 
 class ChineseHat(WindModel):
     name = "chinese_hat"
     label = "Chinese-hat gust"
-    parameter_blocks = ("gust", "unsteady")
+    parameters = {"gust": ChineseHatParameters, "unsteady": UnsteadySettings}
 
     def wind_speed_key(self, scenario) -> str:
         return f"gust_{scenario.gust.reported_speed}"

@@ -8,14 +8,16 @@ import numpy as np
 
 from assessment.criterion.statistics import realisation_generator
 from assessment.settings.wind_models.base import PointContext, Run, WindModel
+from assessment.settings.wind_models.unsteady import UnsteadySettings
+from wind.admittance import AdmittanceSet
 from wind.histories import time_grid, turbulent_history
-from wind.turbulence import component_fluctuations, harmonic_components, simulation_duration_s
+from wind.turbulence import TurbulenceParameters, component_fluctuations, harmonic_components, simulation_duration_s
 
 
 class Stochastic(WindModel):
     name = "stochastic"
     label = "stochastic wind (Annex J)"
-    parameter_blocks = ("turbulence", "admittance", "unsteady")
+    parameters = {"turbulence": TurbulenceParameters, "admittance": AdmittanceSet, "unsteady": UnsteadySettings}
     aggregates_realisations = True
     # turbulence lowers the critical mean wind: 0.68-0.73 of the steady value on the default coach with the
     # linearised loads (docs/wind.md); a bracket that misses is widened by the search
