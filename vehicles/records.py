@@ -175,6 +175,15 @@ class Vehicle:
         if self.multibody is not None:
             check_against_mechanics(self.multibody, self.mechanics)
 
+    def referenced_files(self) -> tuple[str, ...]:
+        """The files the vehicle's model blocks name, relative to the vehicle file (the multibody car's SIMPACK
+        profiles; built-in profiles are no files): inputs like the vehicle file itself."""
+        contact = self.multibody.contact if self.multibody is not None else None
+        if contact is None:
+            return ()
+        return tuple(name for which, name in (("wheel", contact.wheel_profile), ("rail", contact.rail_profile))
+                     if contact.is_file(which))
+
 
 @dataclass(frozen=True)
 class VehicleData:

@@ -71,18 +71,18 @@ def _none_to_nan(d):
 
 
 def _profile_hashes(vehicle_data: VehicleData) -> dict:
-    """sha256 of the profile files a multibody block names (their content is an input like the rest)."""
-    mb = getattr(vehicle_data.vehicle, "multibody", None)
-    if mb is None or not vehicle_data.vehicle_file:
+    """sha256 of the files the vehicle's model blocks name (``Vehicle.referenced_files``: their content is an input
+    like the rest)."""
+    names = vehicle_data.vehicle.referenced_files()
+    if not names or not vehicle_data.vehicle_file:
         return {}
     folder = Path(vehicle_data.vehicle_file).parent
     out = {}
-    for name in (mb.contact.wheel_profile, mb.contact.rail_profile):
-        if name.lower().endswith((".prw", ".prr")):
-            try:
-                out[name] = hashlib.sha256((folder / name).read_bytes()).hexdigest()
-            except OSError:
-                out[name] = None
+    for name in names:
+        try:
+            out[name] = hashlib.sha256((folder / name).read_bytes()).hexdigest()
+        except OSError:
+            out[name] = None
     return out
 
 
