@@ -15,7 +15,6 @@ This module is the track's data and geometry only; the vehicle models run on ide
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -117,10 +116,6 @@ class Track:
             heading0 += (k0 + k1) * seg.length_m / 2.0
             start += seg.length_m
         return curvature, cant, heading
-
-    def cant_angle_rad(self, cant_mm: float) -> float:
-        """The cant angle of a cant [rad]."""
-        return math.asin(cant_mm / 1000.0 / self.cant_reference_m)
 
 
 def load_track(path) -> Track:

@@ -32,6 +32,7 @@ from assessment.report.provenance_sections import ProvenanceSections
 from assessment.report.record_paths import keys_of, read_mapping
 from assessment.report.result_sections import ResultSections
 from assessment.report.run_folder import RunFolder, read_run
+from assessment.settings.scenario import top_level_spelling
 from assessment.settings.version import TOOL_VERSION
 
 MAX_TIME_HISTORY_FIGURES = 40
@@ -69,7 +70,7 @@ class RunReport(ResultSections, InputSections, ProvenanceSections):
         self.vehicle_counts = Counter()     # labels of the vehicle values (filled by vehicle_section)
         name = folder.inputs.get("scenario_file", "")
         exists = bool(name) and Path(name).is_file()
-        self.scenario_file = (_top_level_spelling(read_mapping(name)) if exists else {}, exists,
+        self.scenario_file = (top_level_spelling(read_mapping(name)) if exists else {}, exists,
                               self.file_state("scenario", name)[0] == "warn" if exists else False)
         """The scenario file now: (its data, whether it exists, whether it changed since the run)."""
 
@@ -203,21 +204,6 @@ def _file_time(path: Path) -> str:
     except OSError:
         return "at an unknown time"
     return _dt.datetime.fromtimestamp(stamp, _dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC") + " (file time)"
-
-
-def _top_level_spelling(data: dict) -> dict:
-    """A scenario file's data with its ``wind:`` block (``{model: NAME, <blocks>}``) in the spelling inputs.yaml
-    echoes (``wind_model``, the scenario's own blocks at the top, the model's other blocks in ``wind_parameters``),
-    so that each value is found at the key path it is shown under."""
-    wind = data.get("wind")
-    if not isinstance(wind, dict):
-        return data
-    from assessment.settings.wind_models import UNSTEADY_BLOCKS
-    out = {k: v for k, v in data.items() if k != "wind"}
-    out["wind_model"] = wind.get("model")
-    out.update({k: v for k, v in wind.items() if k in UNSTEADY_BLOCKS})
-    out["wind_parameters"] = {k: v for k, v in wind.items() if k != "model" and k not in UNSTEADY_BLOCKS}
-    return out
 
 
 def build_report(folder: RunFolder, max_time_histories: int = MAX_TIME_HISTORY_FIGURES,

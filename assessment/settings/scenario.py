@@ -5,7 +5,7 @@ import numpy as np
 
 from assessment.criterion.filtering import FilterSettings
 from assessment.criterion.reference import DECISION_RULES
-from assessment.settings.wind_models import WIND_MODELS, UnsteadySettings
+from assessment.settings.wind_models import UNSTEADY_BLOCKS, WIND_MODELS, UnsteadySettings
 from vehicles.contract import SolverSettings
 from vehicles.registry import DEFAULT_MODEL, MODELS
 from wind.records import FieldError, InputError, describe, from_mapping, spec
@@ -71,9 +71,44 @@ class SearchSettings:
         "false: every evaluation is a full run", True)
 
 
-_OWN_BLOCKS = ("gust", "turbulence", "admittance", "unsteady")
-"""The wind-model parameter blocks that are fields of the scenario record (assessment.settings.wind_models'
-UNSTEADY_BLOCKS); any other block of a model is read into ``Scenario.wind_parameters``."""
+def top_level_spelling(data: dict) -> dict:
+    """A scenario mapping with its ``wind:`` block (``{model: NAME, <blocks>}``) in the spelling inputs.yaml echoes:
+    ``wind_model``, the blocks that are this record's own (``UNSTEADY_BLOCKS``) at the top, the model's other blocks
+    in ``wind_parameters``. Pure: no checks (the report reads a scenario file with it, whatever it holds)."""
+    wind = data.get("wind")
+    if not isinstance(wind, dict):
+        return data
+    out = {k: v for k, v in data.items() if k != "wind"}
+    out["wind_model"] = wind.get("model")
+    out.update({k: v for k, v in wind.items() if k in UNSTEADY_BLOCKS})
+    others = {k: v for k, v in wind.items() if k != "model" and k not in UNSTEADY_BLOCKS}
+    if others:
+        out["wind_parameters"] = others
+    return out
+
+
+def _check_wind_block(data: dict, file, path: str) -> None:
+    """Refuse a ``wind:`` block that is not a mapping, has no or an unknown model, names a block the model does not
+    take, or comes with the model or its blocks at the top as well."""
+    where = f"{path}.wind" if path else "wind"
+    wind = data["wind"]
+    if not isinstance(wind, dict):
+        raise InputError(f"expected a mapping {{model: NAME, <its parameter blocks>}}, found {describe(wind)}",
+                         file, where)
+    twice = [k for k in ("wind_model", "wind_parameters", *UNSTEADY_BLOCKS) if k in data]
+    if twice:
+        raise InputError(f"the wind model and its parameters are given twice: in wind: and as {twice} at the "
+                         "top; give them once (wind: {model: NAME, ...})", file, where)
+    if "model" not in wind:
+        raise InputError(f"missing key {where}.model (one of {sorted(WIND_MODELS)})", file, where)
+    model = wind["model"]
+    if model not in WIND_MODELS:
+        raise InputError(f"expected one of {sorted(WIND_MODELS)}, found {describe(model)}", file, f"{where}.model")
+    own = WIND_MODELS[model].parameter_blocks
+    other = sorted(set(wind) - {"model"} - set(own))
+    if other:
+        raise InputError(f"the {model} wind model takes {list(own) or 'no parameter blocks'}, found {other}",
+                         file, where)
 
 
 @dataclass(frozen=True)
@@ -121,66 +156,44 @@ class Scenario:
     def normalise_mapping(data: dict, file=None, path: str = "") -> dict:
         """A scenario file may give the wind model with its parameters in one block,
         ``wind: {model: NAME, <the model's parameter blocks>}``, instead of ``wind_model: NAME`` and the blocks
-        at the top (both spellings are read; one file uses one). Returns the mapping in the top-level spelling and
-        where each of its keys was written (``wind.gust`` for ``gust``), for the errors.
+        at the top (both spellings are read; one file uses one; :func:`top_level_spelling`). The model's blocks
+        outside this record's own become :attr:`wind_parameters` records. Returns the mapping in the top-level
+        spelling and where each of its keys was written (``wind.gust`` for ``gust``), for the errors.
         """
-        if "wind" not in data:
-            if "wind_parameters" not in data:
-                return data, {}
-            # the spelling inputs.yaml echoes: wind_model and wind_parameters: {block: {...}} at the top
-            where = f"{path}.wind_parameters" if path else "wind_parameters"
-            given, model = data["wind_parameters"], data.get("wind_model", "steady")
-            if not isinstance(given, dict) or model not in WIND_MODELS:
-                raise InputError(f"expected a mapping of the {model} wind model's own parameter blocks, found "
-                                 f"{describe(given)}", file, where)
-            records = WIND_MODELS[model].parameters
-            stray = sorted(set(given) - (set(records) - set(_OWN_BLOCKS)))
-            if stray:
-                raise InputError(f"the {model} wind model has no parameter blocks {stray} outside the scenario's own",
-                                 file, where)
-            own = tuple((k, from_mapping(records[k], v, file=file, path=f"{where}.{k}")) for k, v in given.items())
-            return {**data, "wind_parameters": own}, {}
-        where = f"{path}.wind" if path else "wind"
-        wind = data["wind"]
-        if not isinstance(wind, dict):
-            raise InputError(f"expected a mapping {{model: NAME, <its parameter blocks>}}, found {describe(wind)}",
-                             file, where)
-        blocks = sorted({b for m in WIND_MODELS.values() for b in m.parameter_blocks if b in _OWN_BLOCKS})
-        twice = [k for k in ("wind_model", "wind_parameters", *blocks) if k in data]
-        if twice:
-            raise InputError(f"the wind model and its parameters are given twice: in wind: and as {twice} at the "
-                             "top; give them once (wind: {model: NAME, ...})", file, where)
-        if "model" not in wind:
-            raise InputError(f"missing key {where}.model (one of {sorted(WIND_MODELS)})", file, where)
-        model = wind["model"]
-        if model not in WIND_MODELS:
-            raise InputError(f"expected one of {sorted(WIND_MODELS)}, found {describe(model)}", file, f"{where}.model")
-        own = WIND_MODELS[model].parameter_blocks
-        other = sorted(set(wind) - {"model"} - set(own))
-        if other:
-            raise InputError(f"the {model} wind model takes {list(own) or 'no parameter blocks'}, found {other}",
-                             file, where)
-        out = {k: v for k, v in data.items() if k != "wind"}
-        out["wind_model"] = model
+        written = {}
+        if "wind" in data:
+            _check_wind_block(data, file, path)
+            where = f"{path}.wind" if path else "wind"
+            written = {"wind_model": f"{where}.model", **{k: f"{where}.{k}" for k in data["wind"] if k != "model"}}
+            data = top_level_spelling(data)
+        if "wind_parameters" not in data:
+            return data, written
+        where = f"{path}.wind_parameters" if path else "wind_parameters"
+        given, model = data["wind_parameters"], data.get("wind_model", "steady")
+        if not isinstance(given, dict) or model not in WIND_MODELS:
+            raise InputError(f"expected a mapping of the {model} wind model's own parameter blocks, found "
+                             f"{describe(given)}", file, where)
         records = WIND_MODELS[model].parameters
-        out.update({k: v for k, v in wind.items() if k in _OWN_BLOCKS})
-        own = tuple((k, from_mapping(records[k], v, file=file, path=f"{where}.{k}")) for k, v in wind.items()
-                    if k != "model" and k not in _OWN_BLOCKS)
-        if own:
-            out["wind_parameters"] = own
-        return out, {"wind_model": f"{where}.model", **{k: f"{where}.{k}" for k in wind if k != "model"}}
+        stray = sorted(set(given) - (set(records) - set(UNSTEADY_BLOCKS)))
+        if stray:
+            raise InputError(f"the {model} wind model has no parameter blocks {stray} outside the scenario's own",
+                             file, where)
+        own = tuple((k, from_mapping(records[k], v, file=file, path=written.get(k, f"{where}.{k}")))
+                    for k, v in given.items())
+        return {**data, "wind_parameters": own}, written
 
     def wind_block(self, name: str):
         """A parameter block of the wind model: one of this record's own blocks, one read into
         :attr:`wind_parameters`, or the record's defaults where the file gave none."""
-        if name in _OWN_BLOCKS:
+        if name in UNSTEADY_BLOCKS:
             return getattr(self, name)
         given = dict(self.wind_parameters)
         return given[name] if name in given else WIND_MODELS[self.wind_model].parameters[name]()
 
     def __post_init__(self):
         model = WIND_MODELS.get(self.wind_model)
-        stray = [k for k, _ in self.wind_parameters if model is None or k not in model.parameters or k in _OWN_BLOCKS]
+        stray = [k for k, _ in self.wind_parameters
+                 if model is None or k not in model.parameters or k in UNSTEADY_BLOCKS]
         if stray:
             raise FieldError("wind_parameters", f"blocks {stray} are not parameter blocks of the {self.wind_model} "
                              "wind model outside this record's own")
